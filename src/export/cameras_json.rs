@@ -1,0 +1,51 @@
+//! The cameras JSON of `solve --cameras` (spec "Outputs of solve"): one entry per frame with
+//! the focal length, principal point, row-major `rotation` and `translation_m` that map
+//! world to camera, and where the camera came from.
+
+use serde::Serialize;
+
+use crate::motion::FrameCamera;
+
+#[derive(Serialize)]
+struct CamerasFile<'a> {
+    frames: Vec<CameraEntry<'a>>,
+}
+
+#[derive(Serialize)]
+struct CameraEntry<'a> {
+    frame: u64,
+    focal_px: f64,
+    principal_point: [f64; 2],
+    rotation: [[f64; 3]; 3],
+    translation_m: [f64; 3],
+    source: &'a str,
+}
+
+/// The cameras JSON text for a clip's cameras.
+pub fn cameras_json(cameras: &[FrameCamera]) -> Result<String, serde_json::Error> {
+    let frames = cameras
+        .iter()
+        .map(|c| {
+            let m = c.camera.rotation.matrix();
+            CameraEntry {
+                frame: c.frame,
+                focal_px: c.camera.focal_px,
+                principal_point: [c.camera.principal_point.x, c.camera.principal_point.y],
+                rotation: [
+                    [m[(0, 0)], m[(0, 1)], m[(0, 2)]],
+                    [m[(1, 0)], m[(1, 1)], m[(1, 2)]],
+                    [m[(2, 0)], m[(2, 1)], m[(2, 2)]],
+                ],
+                translation_m: [
+                    c.camera.translation.x,
+                    c.camera.translation.y,
+                    c.camera.translation.z,
+                ],
+                source: c.source.name(),
+            }
+        })
+        .collect();
+    let mut text = serde_json::to_string_pretty(&CamerasFile { frames })?;
+    text.push('\n');
+    Ok(text)
+}

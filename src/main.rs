@@ -1,0 +1,147 @@
+//! The `mocap-annotator` command: no subcommand opens the window; `solve` runs the whole
+//! reconstruction headless; `eval` runs the accuracy experiments.
+
+use std::path::{Path, PathBuf};
+use std::process::ExitCode;
+
+use anyhow::{Context, Result, bail};
+use clap::{Parser, Subcommand, ValueEnum};
+
+use mocap_annotator::eval::calibration::calibration_report;
+use mocap_annotator::export::{cameras_json::cameras_json, write_file_atomic};
+use mocap_annotator::motion::solve_project;
+use mocap_annotator::project::load_project;
+
+#[derive(Parser, Debug)]
+#[command(
+    name = "mocap-annotator",
+    version,
+    about = "Turn monocular video into 3D human motion"
+)]
+struct Cli {
+    #[command(subcommand)]
+    command: Option<Command>,
+    /// A project (*.mocap.json) or a video to open in the window.
+    file: Option<PathBuf>,
+}
+
+#[derive(Subcommand, Debug)]
+enum Command {
+    /// Solve a project headless and write the outputs asked for.
+    Solve(SolveArgs),
+    /// Run an accuracy experiment and print its table.
+    Eval(EvalArgs),
+}
+
+#[derive(clap::Args, Debug)]
+struct SolveArgs {
+    /// The project file.
+    project: PathBuf,
+    /// Joint positions of every frame (CSV).
+    #[arg(long, value_name = "FILE.csv")]
+    joints: Option<PathBuf>,
+    /// The camera of every frame (JSON).
+    #[arg(long, value_name = "FILE.json")]
+    cameras: Option<PathBuf>,
+    /// BVH per actor: a file (one actor) or a directory (`<actor id>.bvh`).
+    #[arg(long, value_name = "FILE_OR_DIR")]
+    bvh: Option<PathBuf>,
+    /// Units of the BVH.
+    #[arg(long, value_enum, default_value_t = BvhUnits::Cm)]
+    bvh_units: BvhUnits,
+    /// Segment and joint angles of every frame (CSV).
+    #[arg(long, value_name = "FILE.csv")]
+    angles: Option<PathBuf>,
+}
+
+#[derive(Copy, Clone, Debug, PartialEq, Eq, ValueEnum)]
+enum BvhUnits {
+    M,
+    Cm,
+}
+
+#[derive(clap::Args, Debug)]
+struct EvalArgs {
+    /// The synthetic camera-calibration experiment.
+    #[arg(long)]
+    calibration: bool,
+    /// Trials per set-up.
+    #[arg(long, default_value_t = 200)]
+    trials: usize,
+    /// Seed of the random scenes.
+    #[arg(long, default_value_t = 1)]
+    seed: u64,
+}
+
+fn main() -> ExitCode {
+    let cli = Cli::parse();
+    let result = match cli.command {
+        Some(Command::Solve(args)) => solve(&args),
+        Some(Command::Eval(args)) => eval(&args),
+        None => open_window(cli.file.as_deref()),
+    };
+    match result {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(error) => {
+            let message = format!("{error:#}").replace('\n', " ");
+            eprintln!("mocap-annotator: {message}");
+            ExitCode::FAILURE
+        }
+    }
+}
+
+fn open_window(_file: Option<&Path>) -> Result<()> {
+    bail!("the annotator window is not yet available in this build; use `mocap-annotator solve`")
+}
+
+fn not_yet(what: &str) -> anyhow::Error {
+    anyhow::anyhow!("{what} is not yet available in this version (only --cameras is)")
+}
+
+fn solve(args: &SolveArgs) -> Result<()> {
+    // Refuse unavailable outputs before any work, so a script learns at once.
+    if args.joints.is_some() {
+        return Err(not_yet("--joints"));
+    }
+    if args.bvh.is_some() {
+        return Err(not_yet("--bvh"));
+    }
+    if args.angles.is_some() {
+        return Err(not_yet("--angles"));
+    }
+    let _ = args.bvh_units;
+    let project = load_project(&args.project)?;
+    let clip = project.clip()?;
+    let solution =
+        solve_project(&project, &clip).with_context(|| format!("{}", args.project.display()))?;
+    if let Some(path) = &args.cameras {
+        let text = cameras_json(&solution.cameras)
+            .with_context(|| format!("{}: cannot serialize the cameras", path.display()))?;
+        write_file_atomic(path, text.as_bytes())
+            .with_context(|| format!("{}: cannot write", path.display()))?;
+    }
+    Ok(())
+}
+
+fn eval(args: &EvalArgs) -> Result<()> {
+    if !args.calibration {
+        bail!("say which experiment to run: --calibration");
+    }
+    println!(
+        "| set-up | estimates | failures | focal median | focal max | rotation median | rotation max |"
+    );
+    println!("|---|---:|---:|---:|---:|---:|---:|");
+    for row in calibration_report(args.trials, args.seed) {
+        println!(
+            "| {} | {} | {} | {:.4} % | {:.4} % | {:.4}° | {:.4}° |",
+            row.label,
+            row.estimates,
+            row.failures,
+            row.focal_median_pct,
+            row.focal_max_pct,
+            row.rotation_median_deg,
+            row.rotation_max_deg
+        );
+    }
+    Ok(())
+}

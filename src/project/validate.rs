@@ -1,0 +1,1164 @@
+//! Checking that a [`Project`] makes sense: ids that resolve, joint names of the skeleton,
+//! floor marks that outline a rectangle, numbers that are finite and plausible.
+//!
+//! The checks run in file order (video, camera, references, actors, key-frames) and the
+//! first failure is returned, as one [`ProjectError::Invalid`] that names the key-frame and
+//! the field. The limits are deliberately generous: they catch typos and corrupted files,
+//! not unusual footage.
+//!
+//! Not checked here, because a half-annotated project is still a valid file: a key-frame of
+//! a moving camera without a floor mark (the calibration reports it), an actor without marks,
+//! a key-frame with too few joints to fit.
+
+use std::collections::{BTreeMap, BTreeSet};
+use std::path::Path;
+
+use crate::body::Joint;
+
+use super::error::ProjectError;
+use super::json_path::with_key;
+use super::types::{
+    ActorMarks, CameraSettings, DEFAULT_SKELETON, FORMAT_VERSION, FloorMark, Keyframe,
+    PROJECT_FORMAT, Project, VideoInfo, video_fields_missing,
+};
+
+/// Largest image width or height accepted, in pixels.
+pub const MAX_IMAGE_SIDE_PX: u32 = 65_536;
+/// Largest frame rate accepted, in frames per second.
+pub const MAX_FPS: f64 = 10_000.0;
+/// Largest focal length accepted, in pixels (a 1e6 px focal length is a ~0.1° field of view
+/// on a 2000 px image).
+pub const MAX_FOCAL_PX: f64 = 1.0e6;
+/// Largest reference rectangle side, and farthest reference origin, in metres.
+pub const MAX_FLOOR_EXTENT_M: f64 = 10_000.0;
+/// Plausible human statures, in metres.
+pub const HUMAN_HEIGHT_RANGE_M: (f64, f64) = (0.3, 3.0);
+/// How far outside the image a clicked point may lie, in image sizes (floor corners are often
+/// off-screen, but not by this much).
+pub const MAX_IMAGE_SIZES_OUTSIDE: f64 = 10.0;
+/// Two corners closer than this, in pixels, are the same point.
+pub const MIN_CORNER_SEPARATION_PX: f64 = 1.0;
+/// A corner must lie at least this far from the line through two others, in pixels...
+pub const MIN_CORNER_OFF_LINE_PX: f64 = 1.0;
+/// ...and at least this fraction of the quadrilateral's longer diagonal. A thinner sliver
+/// gives a homography that one pixel of click error changes completely.
+pub const MIN_CORNER_OFF_LINE_FRACTION: f64 = 0.01;
+
+/// Checks everything the spec asks of a project, beyond its field types; `file` names the
+/// project file in messages. [`crate::project::load_project`] and
+/// [`crate::project::save_project`] both run it.
+pub fn validate_project(project: &Project, file: &Path) -> Result<(), ProjectError> {
+    let checker = Checker {
+        file,
+        image: ImageBounds::of(project.video.as_ref()),
+    };
+    checker.header(project)?;
+    checker.video(project.video.as_ref())?;
+    checker.camera(&project.camera)?;
+    let reference_ids = checker.references(project)?;
+    let actor_ids = checker.actors(project)?;
+    let mut first_index_of_frame: BTreeMap<u64, usize> = BTreeMap::new();
+    for (index, keyframe) in project.keyframes.iter().enumerate() {
+        if let Some(first) = first_index_of_frame.insert(keyframe.frame, index) {
+            return Err(checker.in_keyframe(
+                keyframe.frame,
+                "frame",
+                format!(
+                    "keyframes[{first}] and keyframes[{index}] are both frame {}: a frame has at \
+                     most one key-frame",
+                    keyframe.frame
+                ),
+            ));
+        }
+        checker.keyframe(keyframe, project, &reference_ids, &actor_ids)?;
+    }
+    Ok(())
+}
+
+/// The image size the pixel checks use.
+#[derive(Debug, Clone, Copy)]
+struct ImageBounds {
+    width: f64,
+    height: f64,
+    /// Whether the size comes from the project; if not, the checks use the largest image.
+    known: bool,
+}
+
+impl ImageBounds {
+    fn of(video: Option<&VideoInfo>) -> ImageBounds {
+        let size = video.and_then(|video| Some((video.width?, video.height?)));
+        match size {
+            Some((width, height)) if width > 0 && height > 0 => ImageBounds {
+                width: f64::from(width),
+                height: f64::from(height),
+                known: true,
+            },
+            _ => ImageBounds {
+                width: f64::from(MAX_IMAGE_SIDE_PX),
+                height: f64::from(MAX_IMAGE_SIDE_PX),
+                known: false,
+            },
+        }
+    }
+
+    /// Why `point` is not a plausible pixel position, if it is not.
+    fn implausible(&self, point: [f64; 2]) -> Option<String> {
+        if !point.iter().all(|coordinate| coordinate.is_finite()) {
+            return Some(format!("{} is not a finite position", show_point(point)));
+        }
+        let [x, y] = point;
+        let margin_x = MAX_IMAGE_SIZES_OUTSIDE * self.width;
+        let margin_y = MAX_IMAGE_SIZES_OUTSIDE * self.height;
+        let inside = (-margin_x..=self.width + margin_x).contains(&x)
+            && (-margin_y..=self.height + margin_y).contains(&y);
+        (!inside).then(|| {
+            format!(
+                "{} lies more than {MAX_IMAGE_SIZES_OUTSIDE} image sizes outside the {} x {} \
+                 image",
+                show_point(point),
+                self.width,
+                self.height
+            )
+        })
+    }
+}
+
+/// Runs the checks; holds what every message needs.
+struct Checker<'a> {
+    file: &'a Path,
+    image: ImageBounds,
+}
+
+impl Checker<'_> {
+    fn at(&self, field: impl Into<String>, message: impl Into<String>) -> ProjectError {
+        ProjectError::invalid(self.file, None, field, message)
+    }
+
+    fn in_keyframe(
+        &self,
+        frame: u64,
+        field: impl Into<String>,
+        message: impl Into<String>,
+    ) -> ProjectError {
+        ProjectError::invalid(self.file, Some(frame), field, message)
+    }
+
+    fn header(&self, project: &Project) -> Result<(), ProjectError> {
+        if project.format != PROJECT_FORMAT {
+            return Err(self.at(
+                "format",
+                format!("{:?} is not {PROJECT_FORMAT:?}", project.format),
+            ));
+        }
+        if project.version != FORMAT_VERSION {
+            return Err(self.at(
+                "version",
+                format!(
+                    "version {} is not the version this program reads and writes \
+                     ({FORMAT_VERSION})",
+                    project.version
+                ),
+            ));
+        }
+        Ok(())
+    }
+
+    fn video(&self, video: Option<&VideoInfo>) -> Result<(), ProjectError> {
+        let Some(video) = video else {
+            return Err(self.at(
+                "video",
+                "missing: a project without a video file must give video.width, video.height, \
+                 video.fps and video.frame_count",
+            ));
+        };
+        match &video.path {
+            Some(path) if path.trim().is_empty() => {
+                return Err(self.at(
+                    "video.path",
+                    "empty: name the video file, or leave the field out (or null) for a \
+                     project without video",
+                ));
+            }
+            Some(_) => {}
+            None => {
+                if let Some(missing) = video_fields_missing(video).first() {
+                    return Err(self.at(
+                        *missing,
+                        "missing: a project without a video file (no video.path) must give \
+                         video.width, video.height, video.fps and video.frame_count",
+                    ));
+                }
+            }
+        }
+        for (field, side) in [("video.width", video.width), ("video.height", video.height)] {
+            if let Some(side) = side {
+                if side == 0 || side > MAX_IMAGE_SIDE_PX {
+                    return Err(self.at(
+                        field,
+                        format!("{side} pixels is not an image size (1 to {MAX_IMAGE_SIDE_PX})"),
+                    ));
+                }
+            }
+        }
+        if let Some(fps) = video.fps {
+            if !(fps.is_finite() && fps > 0.0 && fps <= MAX_FPS) {
+                return Err(self.at(
+                    "video.fps",
+                    format!(
+                        "{fps:?} is not a frame rate (more than 0 and at most {MAX_FPS:?} \
+                         frames per second)"
+                    ),
+                ));
+            }
+        }
+        if video.frame_count == Some(0) {
+            return Err(self.at("video.frame_count", "0: a clip has at least one frame"));
+        }
+        Ok(())
+    }
+
+    fn camera(&self, camera: &CameraSettings) -> Result<(), ProjectError> {
+        if let Some(focal) = camera.focal_px {
+            if !(focal.is_finite() && focal > 0.0 && focal <= MAX_FOCAL_PX) {
+                return Err(self.at(
+                    "camera.focal_px",
+                    format!(
+                        "{focal:?} is not a focal length (more than 0 and at most {MAX_FOCAL_PX:e} \
+                         pixels); write null to estimate it"
+                    ),
+                ));
+            }
+        }
+        if let Some(point) = camera.principal_point {
+            let [x, y] = point;
+            let finite = x.is_finite() && y.is_finite();
+            let inside =
+                (0.0..=self.image.width).contains(&x) && (0.0..=self.image.height).contains(&y);
+            if !finite || !inside {
+                let image = if self.image.known {
+                    format!("the {} x {} image", self.image.width, self.image.height)
+                } else {
+                    "any image".to_owned()
+                };
+                return Err(self.at(
+                    "camera.principal_point",
+                    format!(
+                        "{} lies outside {image}; write null for the image centre",
+                        show_point(point)
+                    ),
+                ));
+            }
+        }
+        Ok(())
+    }
+
+    /// Checks `references[]`; returns their ids.
+    fn references<'p>(&self, project: &'p Project) -> Result<BTreeSet<&'p str>, ProjectError> {
+        let mut ids = BTreeSet::new();
+        for (index, reference) in project.references.iter().enumerate() {
+            let field = format!("references[{index}]");
+            self.id(&field, &reference.id, &mut ids, "reference")?;
+            for (name, size) in [
+                ("width_m", reference.width_m),
+                ("length_m", reference.length_m),
+            ] {
+                if !(size.is_finite() && size > 0.0 && size <= MAX_FLOOR_EXTENT_M) {
+                    return Err(self.at(
+                        format!("{field}.{name}"),
+                        format!(
+                            "{size:?} is not a rectangle side (more than 0 and at most \
+                             {MAX_FLOOR_EXTENT_M:?} metres)"
+                        ),
+                    ));
+                }
+            }
+            if let Some(origin) = reference.origin_m {
+                if !origin.iter().all(|coordinate| {
+                    coordinate.is_finite() && coordinate.abs() <= MAX_FLOOR_EXTENT_M
+                }) {
+                    return Err(self.at(
+                        format!("{field}.origin_m"),
+                        format!(
+                            "{} is not a floor position (finite, within {MAX_FLOOR_EXTENT_M:?} \
+                             metres of the origin)",
+                            show_point(origin)
+                        ),
+                    ));
+                }
+                if index == 0 && origin != [0.0, 0.0] {
+                    return Err(self.at(
+                        format!("{field}.origin_m"),
+                        format!(
+                            "{}: the first reference defines the world (its corner 0 is the \
+                             origin), so its origin_m must be [0, 0] or absent",
+                            show_point(origin)
+                        ),
+                    ));
+                }
+            }
+            if let Some(yaw) = reference.yaw_deg {
+                if !yaw.is_finite() {
+                    return Err(self.at(
+                        format!("{field}.yaw_deg"),
+                        format!("{yaw:?} is not an angle"),
+                    ));
+                }
+                if index == 0 && yaw != 0.0 {
+                    return Err(self.at(
+                        format!("{field}.yaw_deg"),
+                        format!(
+                            "{yaw:?}: the first reference defines the world (its side 0 to 1 is \
+                             +X), so its yaw_deg must be 0 or absent"
+                        ),
+                    ));
+                }
+            }
+        }
+        Ok(ids)
+    }
+
+    /// Checks `actors[]`; returns their ids.
+    fn actors<'p>(&self, project: &'p Project) -> Result<BTreeSet<&'p str>, ProjectError> {
+        let mut ids = BTreeSet::new();
+        for (index, actor) in project.actors.iter().enumerate() {
+            let field = format!("actors[{index}]");
+            self.id(&field, &actor.id, &mut ids, "actor")?;
+            if let Some(height) = actor.height_m {
+                let (shortest, tallest) = HUMAN_HEIGHT_RANGE_M;
+                if !(height.is_finite() && (shortest..=tallest).contains(&height)) {
+                    return Err(self.at(
+                        format!("{field}.height_m"),
+                        format!(
+                            "{height:?} m is not a human stature ({shortest:?} to {tallest:?} m; \
+                             leave it out if unknown)"
+                        ),
+                    ));
+                }
+            }
+            if let Some(skeleton) = &actor.skeleton {
+                if skeleton != DEFAULT_SKELETON {
+                    return Err(self.at(
+                        format!("{field}.skeleton"),
+                        format!(
+                            "{skeleton:?} is not a skeleton this program knows (only \
+                             {DEFAULT_SKELETON:?})"
+                        ),
+                    ));
+                }
+            }
+        }
+        Ok(ids)
+    }
+
+    /// Checks that an id is not empty and not taken, and records it.
+    fn id<'p>(
+        &self,
+        field: &str,
+        id: &'p str,
+        ids: &mut BTreeSet<&'p str>,
+        what: &str,
+    ) -> Result<(), ProjectError> {
+        if id.trim().is_empty() {
+            return Err(self.at(
+                format!("{field}.id"),
+                format!("empty: every {what} needs an id"),
+            ));
+        }
+        if !ids.insert(id) {
+            return Err(self.at(
+                format!("{field}.id"),
+                format!("{id:?} is already the id of an earlier {what}: ids must be unique"),
+            ));
+        }
+        Ok(())
+    }
+
+    fn keyframe(
+        &self,
+        keyframe: &Keyframe,
+        project: &Project,
+        reference_ids: &BTreeSet<&str>,
+        actor_ids: &BTreeSet<&str>,
+    ) -> Result<(), ProjectError> {
+        let frame = keyframe.frame;
+        let frame_count = project.video.as_ref().and_then(|video| video.frame_count);
+        if let Some(frame_count) = frame_count {
+            if frame >= frame_count {
+                return Err(self.in_keyframe(
+                    frame,
+                    "frame",
+                    format!(
+                        "frame {frame} is past the end of the clip ({frame_count} frames: 0 to {})",
+                        frame_count - 1
+                    ),
+                ));
+            }
+        }
+        let mut marked_references: BTreeMap<&str, usize> = BTreeMap::new();
+        for (index, mark) in keyframe.floor.iter().enumerate() {
+            let field = format!("floor[{index}]");
+            if !reference_ids.contains(mark.reference.as_str()) {
+                return Err(self.in_keyframe(
+                    frame,
+                    format!("{field}.reference"),
+                    format!(
+                        "{:?} is not the id of a reference in the project's references ({})",
+                        mark.reference,
+                        list(reference_ids)
+                    ),
+                ));
+            }
+            if let Some(first) = marked_references.insert(&mark.reference, index) {
+                return Err(self.in_keyframe(
+                    frame,
+                    format!("{field}.reference"),
+                    format!(
+                        "reference {:?} is already marked in this key-frame (floor[{first}])",
+                        mark.reference
+                    ),
+                ));
+            }
+            self.floor_corners(frame, &field, mark)?;
+        }
+        for (actor_id, marks) in &keyframe.actors {
+            let field = with_key("actors", actor_id);
+            if !actor_ids.contains(actor_id.as_str()) {
+                return Err(self.in_keyframe(
+                    frame,
+                    field,
+                    format!(
+                        "actor {actor_id:?} is not listed in the project's actors ({})",
+                        list(actor_ids)
+                    ),
+                ));
+            }
+            self.actor_marks(frame, &field, actor_id, marks)?;
+        }
+        Ok(())
+    }
+
+    fn actor_marks(
+        &self,
+        frame: u64,
+        field: &str,
+        actor_id: &str,
+        marks: &ActorMarks,
+    ) -> Result<(), ProjectError> {
+        let joints_field = format!("{field}.joints");
+        for (name, mark) in &marks.joints {
+            let joint_field = with_key(&joints_field, name);
+            let Some(joint) = Joint::from_name(name) else {
+                let known: Vec<&str> = Joint::ALL.iter().map(|joint| joint.name()).collect();
+                return Err(self.in_keyframe(
+                    frame,
+                    joint_field,
+                    format!(
+                        "{name:?} (actor {actor_id:?}) is not a joint of the default skeleton, \
+                         whose joints are {}",
+                        known.join(", ")
+                    ),
+                ));
+            };
+            if let Some(problem) = self.image.implausible(mark.px) {
+                return Err(self.in_keyframe(frame, format!("{joint_field}.px"), problem));
+            }
+            if mark.depth.is_some() && joint.depth_parent(false).is_none() {
+                return Err(self.in_keyframe(
+                    frame,
+                    format!("{joint_field}.depth"),
+                    format!(
+                        "{name} is the root and has no parent joint, so a depth hint means \
+                         nothing for it"
+                    ),
+                ));
+            }
+        }
+        Ok(())
+    }
+
+    /// Checks that a floor mark's corners can be the image of a rectangle on the floor: four
+    /// distinct points, no three in a line, going around a convex quadrilateral (a rectangle
+    /// in front of a pinhole camera always images as one, corners in order around it).
+    fn floor_corners(&self, frame: u64, field: &str, mark: &FloorMark) -> Result<(), ProjectError> {
+        let corners_field = format!("{field}.corners_px");
+        let fail = |message: String| Err(self.in_keyframe(frame, corners_field.clone(), message));
+        let corners: [[f64; 2]; 4] = match mark.corners_px.as_slice() {
+            &[a, b, c, d] => [a, b, c, d],
+            other => {
+                return fail(format!(
+                    "{} corners given; a floor mark has exactly 4 (corner 0, 1, 2, 3 around the \
+                     rectangle)",
+                    other.len()
+                ));
+            }
+        };
+        for (index, corner) in corners.iter().enumerate() {
+            if let Some(problem) = self.image.implausible(*corner) {
+                return fail(format!("corner {index}: {problem}"));
+            }
+        }
+        for first in 0..4 {
+            for second in first + 1..4 {
+                if distance(corners[first], corners[second]) < MIN_CORNER_SEPARATION_PX {
+                    return fail(format!(
+                        "corners {first} and {second} are the same point {}",
+                        show_point(corners[first])
+                    ));
+                }
+            }
+        }
+        let diagonal = distance(corners[0], corners[2]).max(distance(corners[1], corners[3]));
+        let min_off_line = MIN_CORNER_OFF_LINE_PX.max(MIN_CORNER_OFF_LINE_FRACTION * diagonal);
+        for left_out in (0..4).rev() {
+            let triangle: Vec<usize> = (0..4).filter(|&index| index != left_out).collect();
+            if let Some((apex, base_a, base_b, off_line)) = flattest_corner(&corners, &triangle) {
+                if off_line < min_off_line {
+                    return fail(format!(
+                        "corners {}, {} and {} are (nearly) in a line: corner {apex} is {off_line:.2} \
+                         px from the line through corners {base_a} and {base_b}, and needs at least \
+                         {min_off_line:.2} px (1 px or 1% of the diagonal) for the mark to outline \
+                         a rectangle",
+                        triangle[0], triangle[1], triangle[2]
+                    ));
+                }
+            }
+        }
+        let turns: Vec<f64> = (0..4)
+            .map(|index| {
+                let [a, b, c] = [index, (index + 1) % 4, (index + 2) % 4].map(|i| corners[i]);
+                cross(sub(b, a), sub(c, b))
+            })
+            .collect();
+        let left_turns = turns.iter().filter(|&&turn| turn > 0.0).count();
+        match left_turns {
+            0 | 4 => Ok(()),
+            2 => {
+                let sides = if segments_cross(corners[0], corners[1], corners[2], corners[3]) {
+                    "sides 0-1 and 2-3"
+                } else {
+                    "sides 1-2 and 3-0"
+                };
+                fail(format!(
+                    "the quadrilateral crosses itself ({sides} cross): the corners must be given \
+                     in order around the rectangle"
+                ))
+            }
+            _ => {
+                let odd_turn_is_left = left_turns == 1;
+                let odd = turns
+                    .iter()
+                    .position(|&turn| (turn > 0.0) == odd_turn_is_left)
+                    .unwrap_or(0);
+                fail(format!(
+                    "the quadrilateral is not convex (it caves in at corner {}): a rectangle on \
+                     the floor always looks convex, so a corner is misplaced",
+                    (odd + 1) % 4
+                ))
+            }
+        }
+    }
+}
+
+/// Of a triangle of corners, the corner nearest to the line through the other two (it is the
+/// one opposite the longest side): (that corner, the other two, its distance in px).
+fn flattest_corner(
+    corners: &[[f64; 2]; 4],
+    triangle: &[usize],
+) -> Option<(usize, usize, usize, f64)> {
+    let &[a, b, c] = triangle else {
+        return None;
+    };
+    let doubled_area = cross(sub(corners[b], corners[a]), sub(corners[c], corners[a])).abs();
+    [(a, b, c), (b, c, a), (c, a, b)]
+        .into_iter()
+        .map(|(apex, base_a, base_b)| {
+            let base = distance(corners[base_a], corners[base_b]);
+            (apex, base_a, base_b, doubled_area / base)
+        })
+        .min_by(|left, right| left.3.total_cmp(&right.3))
+}
+
+/// Whether the segments p-q and r-s cross.
+fn segments_cross(p: [f64; 2], q: [f64; 2], r: [f64; 2], s: [f64; 2]) -> bool {
+    let side = |a: [f64; 2], b: [f64; 2], point: [f64; 2]| cross(sub(b, a), sub(point, a));
+    side(p, q, r) * side(p, q, s) < 0.0 && side(r, s, p) * side(r, s, q) < 0.0
+}
+
+fn sub(a: [f64; 2], b: [f64; 2]) -> [f64; 2] {
+    [a[0] - b[0], a[1] - b[1]]
+}
+
+fn cross(a: [f64; 2], b: [f64; 2]) -> f64 {
+    a[0] * b[1] - a[1] * b[0]
+}
+
+fn distance(a: [f64; 2], b: [f64; 2]) -> f64 {
+    let [dx, dy] = sub(a, b);
+    dx.hypot(dy)
+}
+
+fn show_point([x, y]: [f64; 2]) -> String {
+    format!("({x:?}, {y:?})")
+}
+
+/// The ids as messages list them: `"a", "b"`, or `none` for no ids.
+fn list(ids: &BTreeSet<&str>) -> String {
+    if ids.is_empty() {
+        "there are none".to_owned()
+    } else {
+        let quoted: Vec<String> = ids.iter().map(|id| format!("{id:?}")).collect();
+        format!("known: {}", quoted.join(", "))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use std::path::Path;
+
+    use serde_json::{Value, json};
+
+    use super::super::test_files::{
+        FILE, assert_error, error_after, parse, rich_project, spec_example,
+    };
+    use super::*;
+
+    fn corners(document: &mut Value, corners: Value) {
+        document["keyframes"][0]["floor"][0]["corners_px"] = corners;
+    }
+
+    #[test]
+    fn the_spec_example_and_the_rich_project_are_valid() {
+        assert!(parse(&spec_example().to_string()).is_ok());
+        assert!(parse(&rich_project().to_string()).is_ok());
+    }
+
+    #[test]
+    fn unknown_joint_names_the_joint_and_the_actor() {
+        let error = error_after(spec_example(), |document| {
+            document["keyframes"][0]["actors"]["p1"]["joints"]["left_elbw"] = json!({"px": [1, 2]});
+        });
+        assert_error(
+            &error,
+            Some(0),
+            "actors.p1.joints.left_elbw",
+            &["\"left_elbw\"", "actor \"p1\"", "not a joint", "left_elbow"],
+        );
+    }
+
+    #[test]
+    fn actor_id_not_listed_in_actors() {
+        let error = error_after(rich_project(), |document| {
+            document["keyframes"][2]["actors"]["helpr"] = json!({"joints": {}});
+        });
+        assert_error(
+            &error,
+            Some(30),
+            "actors.helpr",
+            &["\"helpr\" is not listed", "\"helper\", \"worker\""],
+        );
+    }
+
+    #[test]
+    fn actor_id_that_is_not_a_plain_name_is_quoted_in_the_path() {
+        let error = error_after(spec_example(), |document| {
+            document["keyframes"][0]["actors"]["player 2"] = json!({"joints": {}});
+        });
+        assert_error(&error, Some(0), "actors[\"player 2\"]", &["not listed"]);
+    }
+
+    #[test]
+    fn floor_reference_not_in_references() {
+        let error = error_after(spec_example(), |document| {
+            document["keyframes"][0]["floor"][0]["reference"] = json!("cort");
+        });
+        assert_error(
+            &error,
+            Some(0),
+            "floor[0].reference",
+            &["\"cort\"", "\"court\""],
+        );
+    }
+
+    #[test]
+    fn the_same_reference_twice_in_one_keyframe() {
+        let error = error_after(spec_example(), |document| {
+            let mark = document["keyframes"][0]["floor"][0].clone();
+            document["keyframes"][0]["floor"] = json!([mark.clone(), mark]);
+        });
+        assert_error(
+            &error,
+            Some(0),
+            "floor[1].reference",
+            &["already marked", "floor[0]"],
+        );
+    }
+
+    #[test]
+    fn duplicate_and_empty_ids() {
+        let error = error_after(rich_project(), |document| {
+            document["actors"][1]["id"] = json!("worker");
+        });
+        assert_error(&error, None, "actors[1].id", &["\"worker\"", "unique"]);
+        let error = error_after(rich_project(), |document| {
+            document["references"][1]["id"] = json!("tape");
+        });
+        assert_error(&error, None, "references[1].id", &["\"tape\"", "unique"]);
+        let error = error_after(rich_project(), |document| {
+            document["actors"][0]["id"] = json!("");
+        });
+        assert_error(&error, None, "actors[0].id", &["empty"]);
+        let error = error_after(rich_project(), |document| {
+            document["references"][0]["id"] = json!("  ");
+        });
+        assert_error(&error, None, "references[0].id", &["empty"]);
+    }
+
+    #[test]
+    fn floor_marks_need_exactly_four_corners() {
+        let error = error_after(spec_example(), |document| {
+            corners(
+                document,
+                json!([[812.5, 640.0], [1320.0, 655.5], [1410.0, 905.0]]),
+            );
+        });
+        assert_error(
+            &error,
+            Some(0),
+            "floor[0].corners_px",
+            &["3 corners", "exactly 4"],
+        );
+        let error = error_after(spec_example(), |document| {
+            corners(
+                document,
+                json!([
+                    [812.5, 640.0],
+                    [1320.0, 655.5],
+                    [1410.0, 905.0],
+                    [700.0, 880.0],
+                    [1, 1]
+                ]),
+            );
+        });
+        assert_error(&error, Some(0), "floor[0].corners_px", &["5 corners"]);
+    }
+
+    #[test]
+    fn repeated_corners() {
+        let error = error_after(spec_example(), |document| {
+            document["keyframes"][0]["frame"] = json!(40);
+            corners(
+                document,
+                json!([
+                    [1320.0, 655.5],
+                    [812.5, 640.0],
+                    [812.9, 640.3],
+                    [700.0, 880.0]
+                ]),
+            );
+        });
+        assert_eq!(
+            error.to_string(),
+            "clip.mocap.json: key-frame 40: floor[0].corners_px: corners 1 and 2 are the same \
+             point (812.5, 640.0)"
+        );
+    }
+
+    #[test]
+    fn three_corners_in_a_line() {
+        // Corner 1 lies 0.5 px off the line from corner 0 to corner 2.
+        let error = error_after(spec_example(), |document| {
+            corners(
+                document,
+                json!([
+                    [800.0, 640.0],
+                    [1100.0, 640.5],
+                    [1400.0, 640.0],
+                    [700.0, 880.0]
+                ]),
+            );
+        });
+        assert_error(
+            &error,
+            Some(0),
+            "floor[0].corners_px",
+            &["corners 0, 1 and 2", "in a line", "corner 1 is 0.50 px"],
+        );
+        // 5 px off the line is still too thin for a 900 px wide mark (1% is about 9 px).
+        let error = error_after(spec_example(), |document| {
+            corners(
+                document,
+                json!([
+                    [500.0, 640.0],
+                    [1400.0, 645.0],
+                    [1400.0, 650.0],
+                    [500.0, 655.0]
+                ]),
+            );
+        });
+        assert_error(
+            &error,
+            Some(0),
+            "floor[0].corners_px",
+            &["in a line", "1% of the diagonal"],
+        );
+    }
+
+    #[test]
+    fn self_crossing_quadrilateral() {
+        // Corners 2 and 3 swapped: a bow tie.
+        let error = error_after(spec_example(), |document| {
+            corners(
+                document,
+                json!([
+                    [812.5, 640.0],
+                    [1320.0, 655.5],
+                    [700.0, 880.0],
+                    [1410.0, 905.0]
+                ]),
+            );
+        });
+        assert_error(
+            &error,
+            Some(0),
+            "floor[0].corners_px",
+            &["crosses itself", "sides 1-2 and 3-0", "in order around"],
+        );
+    }
+
+    #[test]
+    fn non_convex_quadrilateral() {
+        // Corner 2 pushed inside the triangle of the other three.
+        let error = error_after(spec_example(), |document| {
+            corners(
+                document,
+                json!([
+                    [800.0, 600.0],
+                    [1400.0, 600.0],
+                    [1000.0, 700.0],
+                    [800.0, 900.0]
+                ]),
+            );
+        });
+        assert_error(
+            &error,
+            Some(0),
+            "floor[0].corners_px",
+            &["not convex", "at corner 2"],
+        );
+    }
+
+    #[test]
+    fn either_winding_of_the_corners_is_accepted() {
+        let mut document = spec_example();
+        corners(
+            &mut document,
+            json!([
+                [700.0, 880.0],
+                [1410.0, 905.0],
+                [1320.0, 655.5],
+                [812.5, 640.0]
+            ]),
+        );
+        assert!(parse(&document.to_string()).is_ok());
+    }
+
+    #[test]
+    fn pixels_far_outside_the_image() {
+        let error = error_after(spec_example(), |document| {
+            document["keyframes"][0]["actors"]["p1"]["joints"]["head"]["px"] = json!([1012.0, 1e7]);
+        });
+        assert_error(
+            &error,
+            Some(0),
+            "actors.p1.joints.head.px",
+            &[
+                "(1012.0, 10000000.0)",
+                "10 image sizes outside",
+                "1920 x 1080",
+            ],
+        );
+        let error = error_after(spec_example(), |document| {
+            document["keyframes"][0]["floor"][0]["corners_px"][3] = json!([-20000.0, 880.0]);
+        });
+        assert_error(
+            &error,
+            Some(0),
+            "floor[0].corners_px",
+            &["corner 3:", "(-20000.0, 880.0)"],
+        );
+        // Off-screen but plausible (a court corner out of the picture) is fine.
+        let mut document = spec_example();
+        document["keyframes"][0]["floor"][0]["corners_px"][3] = json!([-3000.0, 1500.0]);
+        assert!(parse(&document.to_string()).is_ok());
+    }
+
+    #[test]
+    fn implausible_reference_sizes_and_placement() {
+        for (size, field) in [(0.0, "width_m"), (-1.0, "length_m"), (10_001.0, "width_m")] {
+            let error = error_after(spec_example(), |document| {
+                document["references"][0][field] = json!(size);
+            });
+            assert_error(
+                &error,
+                None,
+                &format!("references[0].{field}"),
+                &["not a rectangle side"],
+            );
+        }
+        let error = error_after(rich_project(), |document| {
+            document["references"][1]["origin_m"] = json!([3.0, 20000.0]);
+        });
+        assert_error(
+            &error,
+            None,
+            "references[1].origin_m",
+            &["not a floor position"],
+        );
+        let error = error_after(rich_project(), |document| {
+            document["references"][0]["origin_m"] = json!([1.0, 0.0]);
+        });
+        assert_error(
+            &error,
+            None,
+            "references[0].origin_m",
+            &["first reference defines"],
+        );
+        let error = error_after(rich_project(), |document| {
+            document["references"][0]["yaw_deg"] = json!(10.0);
+        });
+        assert_error(
+            &error,
+            None,
+            "references[0].yaw_deg",
+            &["first reference defines"],
+        );
+    }
+
+    #[test]
+    fn implausible_camera_settings() {
+        for focal in [0.0, -5.0, 2e6] {
+            let error = error_after(spec_example(), |document| {
+                document["camera"]["focal_px"] = json!(focal);
+            });
+            assert_error(&error, None, "camera.focal_px", &["not a focal length"]);
+        }
+        for point in [json!([-1.0, 540.0]), json!([960.0, 1081.0])] {
+            let error = error_after(spec_example(), |document| {
+                document["camera"]["principal_point"] = point;
+            });
+            assert_error(
+                &error,
+                None,
+                "camera.principal_point",
+                &["outside the 1920 x 1080 image"],
+            );
+        }
+    }
+
+    #[test]
+    fn implausible_video_dimensions() {
+        let cases = [
+            ("fps", json!(0.0), "not a frame rate"),
+            ("fps", json!(-25.0), "not a frame rate"),
+            ("fps", json!(20000.0), "not a frame rate"),
+            ("width", json!(0), "not an image size"),
+            ("width", json!(70000), "not an image size"),
+            ("height", json!(0), "not an image size"),
+            ("frame_count", json!(0), "at least one frame"),
+        ];
+        for (field, value, words) in cases {
+            let error = error_after(spec_example(), |document| {
+                document["video"][field] = value;
+            });
+            assert_error(&error, None, &format!("video.{field}"), &[words]);
+        }
+        let error = error_after(spec_example(), |document| {
+            document["video"]["path"] = json!("");
+        });
+        assert_error(&error, None, "video.path", &["empty"]);
+    }
+
+    #[test]
+    fn implausible_statures_and_unknown_skeletons() {
+        for height in [0.2, 3.5] {
+            let error = error_after(rich_project(), |document| {
+                document["actors"][0]["height_m"] = json!(height);
+            });
+            assert_error(&error, None, "actors[0].height_m", &["not a human stature"]);
+        }
+        let error = error_after(rich_project(), |document| {
+            document["actors"][1]["skeleton"] = json!("horse");
+        });
+        assert_error(
+            &error,
+            None,
+            "actors[1].skeleton",
+            &["\"horse\"", "\"default\""],
+        );
+    }
+
+    #[test]
+    fn keyframe_frames_past_the_end_and_duplicates() {
+        let error = error_after(spec_example(), |document| {
+            document["keyframes"][0]["frame"] = json!(250);
+        });
+        assert_error(
+            &error,
+            Some(250),
+            "frame",
+            &["past the end", "250 frames: 0 to 249"],
+        );
+        let error = error_after(rich_project(), |document| {
+            document["keyframes"][2]["frame"] = json!(60);
+        });
+        assert_error(
+            &error,
+            Some(60),
+            "frame",
+            &["keyframes[0] and keyframes[2]", "at most one"],
+        );
+    }
+
+    #[test]
+    fn a_project_without_video_must_give_the_clip_dimensions() {
+        let error = error_after(rich_project(), |document| {
+            if let Some(video) = document["video"].as_object_mut() {
+                video.remove("fps");
+            }
+        });
+        assert_error(
+            &error,
+            None,
+            "video.fps",
+            &["missing", "without a video file"],
+        );
+        let error = error_after(rich_project(), |document| {
+            document["video"]["frame_count"] = Value::Null;
+        });
+        assert_error(&error, None, "video.frame_count", &["missing"]);
+        let error = error_after(rich_project(), |document| {
+            if let Some(top) = document.as_object_mut() {
+                top.remove("video");
+            }
+        });
+        assert_error(&error, None, "video", &["missing", "video.width"]);
+    }
+
+    #[test]
+    fn a_depth_hint_on_the_root_means_nothing() {
+        let error = error_after(rich_project(), |document| {
+            document["keyframes"][0]["actors"]["worker"]["joints"]["pelvis"]["depth"] =
+                json!("nearer");
+        });
+        assert_error(
+            &error,
+            Some(60),
+            "actors.worker.joints.pelvis.depth",
+            &["no parent"],
+        );
+    }
+
+    #[test]
+    fn a_moving_camera_keyframe_without_floor_mark_loads() {
+        let mut document = spec_example();
+        document["keyframes"][0]["floor"] = json!([]);
+        if let Some(keyframes) = document["keyframes"].as_array_mut() {
+            keyframes.push(json!({"frame": 7}));
+        }
+        assert!(parse(&document.to_string()).is_ok());
+    }
+
+    #[test]
+    fn non_finite_numbers_of_a_project_built_in_memory() {
+        let file = Path::new(FILE);
+        let valid = || parse(&rich_project().to_string()).unwrap();
+        let mut project = valid();
+        project.keyframes[0].floor[0].corners_px[2][0] = f64::NAN;
+        let error = validate_project(&project, file).unwrap_err();
+        assert_error(
+            &error,
+            Some(60),
+            "floor[0].corners_px",
+            &["corner 2", "not a finite"],
+        );
+        let mut project = valid();
+        if let Some(marks) = project.keyframes[0].actors.get_mut("worker") {
+            if let Some(mark) = marks.joints.get_mut("neck") {
+                mark.px[1] = f64::INFINITY;
+            }
+        }
+        let error = validate_project(&project, file).unwrap_err();
+        assert_error(
+            &error,
+            Some(60),
+            "actors.worker.joints.neck.px",
+            &["not a finite"],
+        );
+        let mut project = valid();
+        project.references[1].yaw_deg = Some(f64::NAN);
+        let error = validate_project(&project, file).unwrap_err();
+        assert_error(
+            &error,
+            None,
+            "references[1].yaw_deg",
+            &["NaN is not an angle"],
+        );
+        let mut project = valid();
+        project.references[1].origin_m = Some([f64::NEG_INFINITY, 0.0]);
+        let error = validate_project(&project, file).unwrap_err();
+        assert_error(
+            &error,
+            None,
+            "references[1].origin_m",
+            &["not a floor position"],
+        );
+        let mut project = valid();
+        project.camera.focal_px = Some(f64::INFINITY);
+        let error = validate_project(&project, file).unwrap_err();
+        assert_error(&error, None, "camera.focal_px", &["inf"]);
+        let mut project = valid();
+        project.camera.principal_point = Some([f64::NAN, 1.0]);
+        let error = validate_project(&project, file).unwrap_err();
+        assert_error(&error, None, "camera.principal_point", &["NaN"]);
+        let mut project = valid();
+        project.actors[0].height_m = Some(f64::NAN);
+        let error = validate_project(&project, file).unwrap_err();
+        assert_error(&error, None, "actors[0].height_m", &["NaN"]);
+        let mut project = valid();
+        if let Some(video) = project.video.as_mut() {
+            video.fps = Some(f64::INFINITY);
+        }
+        let error = validate_project(&project, file).unwrap_err();
+        assert_error(&error, None, "video.fps", &["inf"]);
+    }
+
+    #[test]
+    fn a_project_built_in_memory_must_say_format_and_version_1() {
+        let mut project = Project::new_for_clip(640, 480, 25.0, 10);
+        project.version = 2;
+        let error = validate_project(&project, Path::new(FILE)).unwrap_err();
+        assert_error(&error, None, "version", &["version 2"]);
+        let mut project = Project::new_for_clip(640, 480, 25.0, 10);
+        project.format = "other".to_owned();
+        let error = validate_project(&project, Path::new(FILE)).unwrap_err();
+        assert_error(&error, None, "format", &["\"other\""]);
+    }
+
+    #[test]
+    fn pixel_checks_without_a_known_image_size_use_the_largest_image() {
+        let mut document = spec_example();
+        if let Some(video) = document["video"].as_object_mut() {
+            video.remove("width");
+            video.remove("height");
+        }
+        assert!(parse(&document.to_string()).is_ok());
+        document["keyframes"][0]["actors"]["p1"]["joints"]["head"]["px"] = json!([1e9, 0.0]);
+        let error = parse(&document.to_string()).unwrap_err();
+        assert_error(
+            &error,
+            Some(0),
+            "actors.p1.joints.head.px",
+            &["65536 x 65536"],
+        );
+    }
+}
