@@ -128,19 +128,22 @@ fn eval(args: &EvalArgs) -> Result<()> {
         bail!("say which experiment to run: --calibration");
     }
     println!(
-        "| set-up | estimates | failures | focal median | focal max | rotation median | rotation max |"
+        "| set-up | estimates | failures | focal median | focal max | rotation median | rotation max | focal > 4 % | focal median at the Cramér–Rao bound |"
     );
-    println!("|---|---:|---:|---:|---:|---:|---:|");
+    println!("|---|---:|---:|---:|---:|---:|---:|---:|---:|");
     for row in calibration_report(args.trials, args.seed) {
         println!(
-            "| {} | {} | {} | {:.4} % | {:.4} % | {:.4}° | {:.4}° |",
+            "| {} | {} | {} | {:.3} % | {:.2} % | {:.3}° | {:.3}° | {:.1} % | {} |",
             row.label,
             row.estimates,
             row.failures,
             row.focal_median_pct,
             row.focal_max_pct,
             row.rotation_median_deg,
-            row.rotation_max_deg
+            row.rotation_max_deg,
+            100.0 * row.share_above_4_pct,
+            row.focal_bound_median_pct
+                .map_or("–".to_string(), |b| format!("{b:.3} %"))
         );
     }
     Ok(())

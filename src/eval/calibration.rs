@@ -13,7 +13,7 @@ use rand_distr::{Distribution, Normal};
 use crate::geometry::PinholeCamera;
 use crate::geometry::calibration::{
     FloorView, Intrinsics, MovingCameraPriors, calibrate_moving, calibrate_single_view,
-    calibrate_static, closed_form_camera,
+    calibrate_static, closed_form_camera, focal_cramer_rao_std,
 };
 use crate::geometry::rotation::angle_between_deg;
 
@@ -122,6 +122,11 @@ pub struct ErrorSummary {
     pub focal_max_pct: f64,
     pub rotation_median_deg: f64,
     pub rotation_max_deg: f64,
+    /// The median focal error (%) of an efficient unbiased estimator on the same scenes
+    /// (from the Cramér–Rao bound), where computed.
+    pub focal_bound_median_pct: Option<f64>,
+    /// Share of estimates with a focal error above 4 %.
+    pub share_above_4_pct: f64,
 }
 
 fn median(values: &mut [f64]) -> f64 {
@@ -143,7 +148,44 @@ fn summarize(label: &'static str, errors: &[(f64, f64)], failures: usize) -> Err
         focal_max_pct: focal.iter().copied().fold(0.0, f64::max),
         rotation_median_deg: median(&mut rotation),
         rotation_max_deg: rotation.iter().copied().fold(0.0, f64::max),
+        focal_bound_median_pct: None,
+        share_above_4_pct: errors.iter().filter(|e| e.0 > 4.0).count() as f64
+            / errors.len().max(1) as f64,
     }
+}
+
+/// The median of |e| when each scene's error e is Gaussian with its own standard deviation
+/// (`stds`, in %): the median error an estimator reaching the Cramér–Rao bound would have.
+fn median_of_gaussian_mixture(stds: &[f64]) -> Option<f64> {
+    if stds.is_empty() {
+        return None;
+    }
+    let share_below = |m: f64| {
+        stds.iter()
+            .map(|s| erf(m / (s * std::f64::consts::SQRT_2)))
+            .sum::<f64>()
+            / stds.len() as f64
+    };
+    let (mut low, mut high) = (0.0, stds.iter().copied().fold(0.0, f64::max) * 10.0);
+    for _ in 0..100 {
+        let mid = 0.5 * (low + high);
+        if share_below(mid) < 0.5 {
+            low = mid
+        } else {
+            high = mid
+        }
+    }
+    Some(0.5 * (low + high))
+}
+
+/// The error function (Abramowitz & Stegun 7.1.26, absolute error below 1.5e-7).
+fn erf(x: f64) -> f64 {
+    let t = 1.0 / (1.0 + 0.3275911 * x.abs());
+    let poly = t
+        * (0.254829592
+            + t * (-0.284496736 + t * (1.421413741 + t * (-1.453152027 + t * 1.061405429))));
+    let value = 1.0 - poly * (-x * x).exp();
+    if x < 0.0 { -value } else { value }
 }
 
 fn intrinsics() -> Intrinsics {
@@ -174,8 +216,12 @@ pub fn noisy_single_view(trials: usize, noise_px: f64, seed: u64) -> (ErrorSumma
     let mut rng = SmallRng::seed_from_u64(seed);
     let (mut closed, mut refined) = (Vec::new(), Vec::new());
     let (mut closed_failures, mut refined_failures) = (0, 0);
+    let mut bounds = Vec::new();
     for _ in 0..trials {
         let truth = random_camera(&mut rng, 1.0);
+        bounds.extend(
+            focal_cramer_rao_std(&truth, &rectangle_corners(), noise_px, 1).map(|s| 100.0 * s),
+        );
         let view = noisy_view(&truth, 0, noise_px, &mut rng);
         match closed_form_camera(&view, &intrinsics()) {
             Ok(estimate) => closed.push(errors(&estimate, &truth)),
@@ -186,13 +232,20 @@ pub fn noisy_single_view(trials: usize, noise_px: f64, seed: u64) -> (ErrorSumma
             Err(_) => refined_failures += 1,
         }
     }
+    let bound = median_of_gaussian_mixture(&bounds);
     (
-        summarize("one view, 1 px, closed form", &closed, closed_failures),
-        summarize(
-            "one view, 1 px, closed form + LM",
-            &refined,
-            refined_failures,
-        ),
+        ErrorSummary {
+            focal_bound_median_pct: bound,
+            ..summarize("one view, 1 px, closed form", &closed, closed_failures)
+        },
+        ErrorSummary {
+            focal_bound_median_pct: bound,
+            ..summarize(
+                "one view, 1 px, closed form + LM",
+                &refined,
+                refined_failures,
+            )
+        },
     )
 }
 
@@ -201,8 +254,13 @@ pub fn static_camera(trials: usize, keyframes: usize, noise_px: f64, seed: u64) 
     let mut rng = SmallRng::seed_from_u64(seed);
     let mut all = Vec::new();
     let mut failures = 0;
+    let mut bounds = Vec::new();
     for _ in 0..trials {
         let truth = random_camera(&mut rng, 1.0);
+        bounds.extend(
+            focal_cramer_rao_std(&truth, &rectangle_corners(), noise_px, keyframes)
+                .map(|s| 100.0 * s),
+        );
         let views: Vec<FloorView> = (0..keyframes)
             .map(|k| noisy_view(&truth, 10 * k as u64, noise_px, &mut rng))
             .collect();
@@ -211,7 +269,10 @@ pub fn static_camera(trials: usize, keyframes: usize, noise_px: f64, seed: u64) 
             Err(_) => failures += 1,
         }
     }
-    summarize("static camera, 25 key-frames, 1 px", &all, failures)
+    ErrorSummary {
+        focal_bound_median_pct: median_of_gaussian_mixture(&bounds),
+        ..summarize("static camera, 25 key-frames, 1 px", &all, failures)
+    }
 }
 
 /// The true cameras of a moving shot: a fixed centre, a smooth pan of the aim across the

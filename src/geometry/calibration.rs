@@ -49,8 +49,12 @@ pub struct Intrinsics {
 /// Why a camera could not be calibrated.
 #[derive(Debug, Error, Clone, PartialEq)]
 pub enum CalibrationError {
-    #[error("key-frame {frame}: {source}")]
-    Homography { frame: u64, source: HomographyError },
+    #[error("key-frame {frame}: the floor corners give no homography")]
+    Homography {
+        frame: u64,
+        #[source]
+        source: HomographyError,
+    },
     #[error(
         "key-frame {frame}: the floor rectangle gives no real focal length (1/f² = {inverse_focal_squared:.3e} ≤ 0): its corners are probably misplaced or in the wrong order"
     )]
@@ -70,6 +74,30 @@ pub enum CalibrationError {
     NoViews,
     #[error("key-frame {frame}: the calibration did not converge to a finite camera")]
     NotFinite { frame: u64 },
+    #[error(
+        "key-frame {frame}: the view of the floor is nearly fronto-parallel (its corners show no perspective: the camera looks straight at the floor), so the focal length cannot be measured; give camera.focal_px"
+    )]
+    NoPerspective { frame: u64 },
+    #[error(
+        "key-frame {frame}: the calibrated camera does not see the floor rectangle in front of it (reprojection error {reprojection_px:.1} px)"
+    )]
+    FloorNotSeen { frame: u64, reprojection_px: f64 },
+}
+
+impl CalibrationError {
+    /// The key-frame at fault, if one is.
+    pub fn frame(&self) -> Option<u64> {
+        match self {
+            CalibrationError::Homography { frame, .. }
+            | CalibrationError::NoRealFocal { frame, .. }
+            | CalibrationError::FrontoParallel { frame, .. }
+            | CalibrationError::CameraBelowFloor { frame }
+            | CalibrationError::NotFinite { frame }
+            | CalibrationError::NoPerspective { frame }
+            | CalibrationError::FloorNotSeen { frame, .. } => Some(*frame),
+            CalibrationError::NoViews => None,
+        }
+    }
 }
 
 /// The focal length (pixels) from a floor homography, with the principal point fixed.
@@ -158,6 +186,28 @@ pub fn tilt_from_floor_normal_deg(rotation: &Rotation3<f64>) -> f64 {
     axis.z.abs().clamp(0.0, 1.0).acos().to_degrees()
 }
 
+/// Below this relative spread of the homography's projective depth over the floor points,
+/// the view shows too little perspective to measure a focal length (about 3° of tilt for a
+/// 4 m rectangle seen from 10 m).
+pub const MIN_DEPTH_SPREAD: f64 = 0.02;
+
+/// (max w − min w) / mean |w| of the homogeneous depth w = h₃ᵀ(x, y, 1) over the floor points:
+/// 0 when all are at the same depth (a fronto-parallel view), about tilt × extent / distance.
+pub fn perspective_depth_spread(homography: &Matrix3<f64>, points_on_floor: &[Point2<f64>]) -> f64 {
+    let depths: Vec<f64> = points_on_floor
+        .iter()
+        .map(|p| homography[(2, 0)] * p.x + homography[(2, 1)] * p.y + homography[(2, 2)])
+        .collect();
+    let mean = depths.iter().map(|w| w.abs()).sum::<f64>() / depths.len().max(1) as f64;
+    let (low, high) = depths
+        .iter()
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(l, h), &w| {
+            (l.min(w), h.max(w))
+        });
+    let spread = (high - low) / mean;
+    if spread.is_finite() { spread } else { 0.0 }
+}
+
 /// Closed-form camera of one view (no refinement).
 pub fn closed_form_camera(
     view: &FloorView,
@@ -169,7 +219,12 @@ pub fn closed_form_camera(
     let pp = intrinsics.principal_point;
     let focal_px = match intrinsics.known_focal_px {
         Some(f) => f,
-        None => focal_from_homography(&homography, &pp, frame)?,
+        None => {
+            if perspective_depth_spread(&homography, &view.points_on_floor) < MIN_DEPTH_SPREAD {
+                return Err(CalibrationError::NoPerspective { frame });
+            }
+            focal_from_homography(&homography, &pp, frame)?
+        }
     };
     let (rotation, translation) = pose_from_homography(&homography, focal_px, &pp, frame)?;
     if intrinsics.known_focal_px.is_none() {
@@ -248,13 +303,34 @@ pub fn reprojection_rms_px(camera: &PinholeCamera, view: &FloorView) -> f64 {
     (residuals.iter().map(|r| r * r).sum::<f64>() / n).sqrt()
 }
 
-fn check_finite(camera: PinholeCamera, frame: u64) -> Result<PinholeCamera, CalibrationError> {
-    if camera.is_finite() && camera.focal_px > 0.0 {
-        Ok(camera)
-    } else {
-        Err(CalibrationError::NotFinite { frame })
+/// The camera must be finite, see every floor point in front of it and reproject them to
+/// within a sane error (a solver that wandered off must not be taken for an answer).
+fn check_camera(
+    camera: PinholeCamera,
+    views: &[&FloorView],
+    frame: u64,
+) -> Result<PinholeCamera, CalibrationError> {
+    if !(camera.is_finite() && camera.focal_px > 0.0) {
+        return Err(CalibrationError::NotFinite { frame });
     }
+    for view in views {
+        let in_front = view
+            .points_on_floor
+            .iter()
+            .all(|p| camera.point_in_camera(&Point3::new(p.x, p.y, 0.0)).z > 0.0);
+        let reprojection_px = reprojection_rms_px(&camera, view);
+        if !in_front || reprojection_px.is_nan() || reprojection_px >= MAX_REPROJECTION_PX {
+            return Err(CalibrationError::FloorNotSeen {
+                frame: view.frame,
+                reprojection_px,
+            });
+        }
+    }
+    Ok(camera)
 }
+
+/// A calibrated view whose floor corners reproject worse than this (RMS, pixels) is refused.
+pub const MAX_REPROJECTION_PX: f64 = 50.0;
 
 /// One camera fitted to all `views` (the same camera sees them all): closed form on every
 /// point together, then Levenberg–Marquardt on the reprojection error.
@@ -291,7 +367,11 @@ pub fn calibrate_static(
         );
     }
     problem.solve(&mut x, &SolverOptions::default());
-    check_finite(layout.read(&x, intrinsics), first.frame)
+    check_camera(
+        layout.read(&x, intrinsics),
+        &views.iter().collect::<Vec<_>>(),
+        first.frame,
+    )
 }
 
 /// Smoothness priors of a moving camera, as standard deviations of the second difference per
@@ -368,14 +448,14 @@ pub fn calibrate_moving(
             let sigma_c = priors.centre_m;
             problem.add_block(parameters, 3, move |p, r| {
                 for c in 0..3 {
-                    r[c] = (w0 * p[c] + w1 * p[3 + c] + w2 * p[6 + c]) / sigma_c;
+                    r[c] = huber((w0 * p[c] + w1 * p[3 + c] + w2 * p[6 + c]) / sigma_c);
                 }
             });
             if layout.with_focal {
                 let sigma_f = priors.log_focal;
                 let parameters = vec![(k - 1) * stride, k * stride, (k + 1) * stride];
                 problem.add_block(parameters, 1, move |p, r| {
-                    r[0] = (w0 * p[0] + w1 * p[1] + w2 * p[2]) / sigma_f;
+                    r[0] = huber((w0 * p[0] + w1 * p[1] + w2 * p[2]) / sigma_f);
                 });
             }
         }
@@ -391,12 +471,25 @@ pub fn calibrate_moving(
         .iter()
         .enumerate()
         .map(|(k, view)| {
-            check_finite(
+            check_camera(
                 layout.read(&x[k * stride..(k + 1) * stride], intrinsics),
+                &[view],
                 view.frame,
             )
         })
         .collect()
+}
+
+/// A residual in standard deviations, made robust: quadratic cost up to 3σ, linear beyond
+/// (Huber), so that a real jump of the camera (a cut the user has not marked, a zoom that
+/// snaps) yields to the corners instead of dragging the key-frame off them.
+fn huber(r: f64) -> f64 {
+    const K: f64 = 3.0;
+    if r.abs() <= K {
+        r
+    } else {
+        r.signum() * (2.0 * K * r.abs() - K * K).sqrt()
+    }
 }
 
 /// Levenberg–Marquardt refinement of one view's camera on its floor points.
@@ -418,7 +511,7 @@ pub fn refine_single_view(
         move |p, r| reprojection_residuals(&layout.read(p, &fixed), view, r),
     );
     problem.solve(&mut x, &SolverOptions::default());
-    check_finite(layout.read(&x, intrinsics), view.frame)
+    check_camera(layout.read(&x, intrinsics), &[view], view.frame)
 }
 
 /// Closed form then refinement, for one view alone.
@@ -428,4 +521,47 @@ pub fn calibrate_single_view(
 ) -> Result<PinholeCamera, CalibrationError> {
     let closed = closed_form_camera(view, intrinsics)?;
     refine_single_view(&closed, view, intrinsics)
+}
+
+/// The Cramér–Rao bound on the standard deviation of ln f (≈ the relative focal error) for
+/// `views` independent views of `points_on_floor` by `camera`, each image coordinate with
+/// Gaussian noise of `noise_px`: no unbiased calibration from these points can do better.
+/// `None` when the Fisher information is singular (f unobservable).
+pub fn focal_cramer_rao_std(
+    camera: &PinholeCamera,
+    points_on_floor: &[Point2<f64>],
+    noise_px: f64,
+    views: usize,
+) -> Option<f64> {
+    let layout = CameraParameters { with_focal: true };
+    let fixed = Intrinsics {
+        principal_point: camera.principal_point,
+        known_focal_px: None,
+    };
+    let view = FloorView {
+        frame: 0,
+        points_on_floor: points_on_floor.to_vec(),
+        points_in_image: vec![Point2::origin(); points_on_floor.len()],
+    };
+    let mut x = Vec::with_capacity(7);
+    layout.write(camera, &mut x);
+    let m = 2 * points_on_floor.len();
+    let mut jacobian = nalgebra::DMatrix::<f64>::zeros(m, 7);
+    let mut plus = vec![0.0; m];
+    let mut minus = vec![0.0; m];
+    for j in 0..7 {
+        let h = 1e-6 * x[j].abs().max(1.0);
+        let mut p = x.clone();
+        p[j] += h;
+        reprojection_residuals(&layout.read(&p, &fixed), &view, &mut plus);
+        p[j] -= 2.0 * h;
+        reprojection_residuals(&layout.read(&p, &fixed), &view, &mut minus);
+        for i in 0..m {
+            jacobian[(i, j)] = (plus[i] - minus[i]) / (2.0 * h);
+        }
+    }
+    let information = jacobian.transpose() * &jacobian * (views as f64 / (noise_px * noise_px));
+    let covariance = information.try_inverse()?;
+    let variance = covariance[(0, 0)];
+    (variance.is_finite() && variance > 0.0).then(|| variance.sqrt())
 }

@@ -107,24 +107,20 @@ pub fn solve_epnp(
         })
         .collect();
 
-    // MᵀM accumulated point by point.
+    // MᵀM accumulated point by point, always 12 × 12: in the planar case the fourth control
+    // point's block gets a large diagonal so that its eigenvectors never count as null.
     let dim = 3 * control_count;
-    let mut mtm = DMatrix::<f64>::zeros(dim, dim);
-    let mut row_u = vec![0.0; dim];
-    let mut row_v = vec![0.0; dim];
+    let mut mtm = nalgebra::SMatrix::<f64, 12, 12>::zeros();
+    let mut row_u = [0.0; 12];
+    let mut row_v = [0.0; 12];
     for (alpha, q) in alphas.iter().zip(&normalized) {
         for j in 0..control_count {
             row_u[3 * j] = alpha[j];
-            row_u[3 * j + 1] = 0.0;
             row_u[3 * j + 2] = -alpha[j] * q.x;
-            row_v[3 * j] = 0.0;
             row_v[3 * j + 1] = alpha[j];
             row_v[3 * j + 2] = -alpha[j] * q.y;
         }
         for a in 0..dim {
-            if row_u[a] == 0.0 && row_v[a] == 0.0 {
-                continue;
-            }
             for b in a..dim {
                 mtm[(a, b)] += row_u[a] * row_u[b] + row_v[a] * row_v[b];
             }
@@ -135,8 +131,12 @@ pub fn solve_epnp(
             mtm[(a, b)] = mtm[(b, a)];
         }
     }
+    let padding = 1e3 * (mtm.trace() + 1.0);
+    for a in dim..12 {
+        mtm[(a, a)] = padding;
+    }
     let eigen = mtm.symmetric_eigen();
-    let mut order: Vec<usize> = (0..dim).collect();
+    let mut order: Vec<usize> = (0..12).collect();
     order.sort_by(|&a, &b| eigen.eigenvalues[a].total_cmp(&eigen.eigenvalues[b]));
     let beta_count = if planar { 3 } else { 4 };
     let null_vectors: Vec<Vec<f64>> = order
@@ -281,16 +281,37 @@ fn approximate_betas(
         2 => vec![(0, 0), (0, 1), (1, 1)],
         _ => vec![(0, 0), (0, 1), (1, 1), (0, 2), (1, 2)],
     };
-    let rows = differences.len();
-    let mut l = DMatrix::<f64>::zeros(rows, unknowns.len());
-    for (r, dv) in differences.iter().enumerate() {
+    // Least squares L·b = ρ by the normal equations (at most 5 unknowns, padded with
+    // identity rows), with an SVD of L as the fallback when they are singular.
+    let u = unknowns.len();
+    let mut ltl = nalgebra::Matrix5::<f64>::identity();
+    for a in 0..u {
+        ltl[(a, a)] = 0.0;
+    }
+    let mut ltr = nalgebra::Vector5::<f64>::zeros();
+    let mut l = DMatrix::<f64>::zeros(differences.len(), u);
+    for (r, (dv, &target)) in differences.iter().zip(rho).enumerate() {
+        let mut row = nalgebra::Vector5::<f64>::zeros();
         for (c, &(i, j)) in unknowns.iter().enumerate() {
             let factor = if i == j { 1.0 } else { 2.0 };
-            l[(r, c)] = factor * dv[i].dot(&dv[j]);
+            row[c] = factor * dv[i].dot(&dv[j]);
+            l[(r, c)] = row[c];
         }
+        ltl += row * row.transpose();
+        ltr += row * target;
     }
-    let rhs = nalgebra::DVector::from_column_slice(rho);
-    let solution = l.svd(true, true).solve(&rhs, 1e-12).ok()?;
+    let solution: Vec<f64> = match ltl.cholesky() {
+        Some(cholesky) => cholesky.solve(&ltr).iter().take(u).copied().collect(),
+        None => {
+            let rhs = nalgebra::DVector::from_column_slice(rho);
+            l.svd(true, true)
+                .solve(&rhs, 1e-12)
+                .ok()?
+                .iter()
+                .copied()
+                .collect()
+        }
+    };
     let b = solution.as_slice();
     let mut betas = vec![0.0; beta_count];
     match approximation {
@@ -326,22 +347,28 @@ fn approximate_betas(
     betas.iter().all(|v| v.is_finite()).then_some(betas)
 }
 
-/// Gauss–Newton on ‖Σ βᵢ dvᵢ‖² = ρ over every pair of control points, each step the least
-/// squares solution of the linearized system (QR of the Jacobian, not the normal equations).
+/// Gauss–Newton on ‖Σ βᵢ dvᵢ‖² = ρ over every pair of control points (5 steps, as in the
+/// paper and OpenCV), on the normal equations of the K βs.
 fn refine_betas(betas: &mut [f64], differences: &[Vec<Vector3<f64>>], rho: &[f64]) {
-    let k = betas.len();
-    let rows = differences.len();
+    let k = betas.len().min(4);
     for _ in 0..5 {
-        let mut jacobian = DMatrix::<f64>::zeros(rows, k);
-        let mut residual = nalgebra::DVector::<f64>::zeros(rows);
-        for (r, (dv, &target)) in differences.iter().zip(rho).enumerate() {
-            let combined: Vector3<f64> = dv.iter().zip(betas.iter()).map(|(d, b)| d * *b).sum();
-            residual[r] = target - combined.norm_squared();
-            for a in 0..k {
-                jacobian[(r, a)] = 2.0 * combined.dot(&dv[a]);
-            }
+        // Unused βs (3 in the planar case) get an identity row so that their step is 0.
+        let mut jtj = nalgebra::Matrix4::<f64>::identity();
+        for a in 0..k {
+            jtj[(a, a)] = 0.0;
         }
-        let Ok(step) = jacobian.svd(true, true).solve(&residual, 1e-14) else {
+        let mut jtr = nalgebra::Vector4::<f64>::zeros();
+        for (dv, &target) in differences.iter().zip(rho) {
+            let combined: Vector3<f64> = dv.iter().zip(betas.iter()).map(|(d, b)| d * *b).sum();
+            let residual = target - combined.norm_squared();
+            let mut gradient = nalgebra::Vector4::<f64>::zeros();
+            for a in 0..k {
+                gradient[a] = 2.0 * combined.dot(&dv[a]);
+            }
+            jtj += gradient * gradient.transpose();
+            jtr += gradient * residual;
+        }
+        let Some(step) = jtj.lu().solve(&jtr) else {
             return;
         };
         if !step.iter().all(|v| v.is_finite()) {

@@ -52,8 +52,9 @@ pub fn rotation_from_vector(v: &Vector3<f64>) -> Rotation3<f64> {
 }
 
 /// The rotation vector (axis × angle in radians) of `r`.
+/// Goes through the quaternion: `Rotation3::scaled_axis` returns zero at 180°.
 pub fn rotation_to_vector(r: &Rotation3<f64>) -> Vector3<f64> {
-    r.scaled_axis()
+    UnitQuaternion::from_rotation_matrix(r).scaled_axis()
 }
 
 #[cfg(test)]
@@ -68,6 +69,18 @@ mod tests {
         assert!((half.angle() - 0.5).abs() < 1e-12);
         let opposite = Rotation3::from_axis_angle(&Vector3::x_axis(), std::f64::consts::PI);
         let _ = slerp_rotation(&a, &opposite, 0.3);
+    }
+
+    #[test]
+    fn rotation_vectors_round_trip_including_180_degrees() {
+        for (axis, angle) in [
+            (Vector3::x_axis(), std::f64::consts::PI),
+            (Vector3::z_axis(), 0.3),
+        ] {
+            let r = Rotation3::from_axis_angle(&axis, angle);
+            let back = rotation_from_vector(&rotation_to_vector(&r));
+            assert!(angle_between_deg(&r, &back) < 1e-9, "{angle}");
+        }
     }
 
     #[test]

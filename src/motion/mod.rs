@@ -14,8 +14,11 @@ pub use cameras::{CameraSource, FrameCamera};
 /// Why a project could not be solved. Each names the key-frame at fault.
 #[derive(Debug, Error, Clone, PartialEq)]
 pub enum SolveError {
-    #[error("camera calibration failed: {source}")]
-    Calibration { source: CalibrationError },
+    #[error("camera calibration failed")]
+    Calibration {
+        #[source]
+        source: CalibrationError,
+    },
     #[error(
         "key-frame {frame}: a moving camera needs the floor rectangle's corners in every key-frame"
     )]
@@ -27,14 +30,7 @@ impl SolveError {
     pub fn frame(&self) -> Option<u64> {
         match self {
             SolveError::MissingFloor { frame } => Some(*frame),
-            SolveError::Calibration { source } => match source {
-                CalibrationError::Homography { frame, .. }
-                | CalibrationError::NoRealFocal { frame, .. }
-                | CalibrationError::FrontoParallel { frame, .. }
-                | CalibrationError::CameraBelowFloor { frame }
-                | CalibrationError::NotFinite { frame } => Some(*frame),
-                CalibrationError::NoViews => None,
-            },
+            SolveError::Calibration { source } => source.frame(),
         }
     }
 }

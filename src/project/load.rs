@@ -34,7 +34,7 @@ pub fn load_project(path: &Path) -> Result<Project, ProjectError> {
 pub fn parse_project(text: &str, source: &Path) -> Result<Project, ProjectError> {
     let text = text.strip_prefix('\u{feff}').unwrap_or(text);
     let document: Value =
-        serde_json::from_str(text).map_err(|error| syntax_error(&error, source))?;
+        serde_json::from_str(text).map_err(|error| syntax_error(&error, text, source))?;
     match read_header(&document) {
         Header::Project { version } if version <= u64::from(FORMAT_VERSION) => {}
         Header::Project { version } => {
@@ -141,8 +141,13 @@ fn message_of(error: &serde_json::Error) -> String {
 }
 
 /// The error for text that is not well-formed JSON.
-fn syntax_error(error: &serde_json::Error, source: &Path) -> ProjectError {
+fn syntax_error(error: &serde_json::Error, text: &str, source: &Path) -> ProjectError {
     let detail = message_of(error);
+    if detail.starts_with("number out of range") {
+        if let Some(located) = out_of_range_number(error, text, source) {
+            return located;
+        }
+    }
     let message = match error.classify() {
         Category::Eof => format!("the file ends early (is it truncated?): {detail}"),
         _ if detail.starts_with("number out of range") => {
@@ -200,6 +205,64 @@ fn in_json_terms(message: &str) -> String {
 
 /// The error for well-formed JSON whose fields have the wrong type (or a bad enum value,
 /// a missing required field...): names the field that the reader stopped at.
+/// A number too large for f64 names its key-frame and field: the number is replaced by 0 so
+/// that the rest of the file parses, and the field is found as for a type error.
+fn out_of_range_number(
+    error: &serde_json::Error,
+    text: &str,
+    source: &Path,
+) -> Option<ProjectError> {
+    let offset = offset_of(text, error.line(), error.column()).min(text.len());
+    let is_number_byte =
+        |b: u8| b.is_ascii_digit() || matches!(b, b'e' | b'E' | b'+' | b'-' | b'.');
+    let bytes = text.as_bytes();
+    let mut start = offset;
+    while start > 0 && is_number_byte(bytes[start - 1]) {
+        start -= 1;
+    }
+    let mut end = offset;
+    while end < bytes.len() && is_number_byte(bytes[end]) {
+        end += 1;
+    }
+    if start == end {
+        return None;
+    }
+    let patched = format!("{}0{}", &text[..start], &text[end..]);
+    let document: Value = serde_json::from_str(&patched).ok()?;
+    let segments = path_at(&patched, start);
+    let (keyframe, field) = locate(&segments, &document);
+    Some(ProjectError::Invalid {
+        file: source.to_path_buf(),
+        keyframe,
+        field,
+        message: "a number is too large (beyond about 1.8e308): numbers must be finite".to_owned(),
+        position: Some((error.line(), error.column())),
+    })
+}
+
+/// The key-frame (by its frame number) and the field path, relative to that key-frame, of a
+/// position in the document.
+fn locate(segments: &[PathSegment], document: &Value) -> (Option<u64>, String) {
+    match segments {
+        [PathSegment::Key(top), PathSegment::Index(index), rest @ ..]
+            if top == "keyframes" && !rest.is_empty() =>
+        {
+            let frame = document
+                .get("keyframes")
+                .and_then(|keyframes| keyframes.get(*index))
+                .and_then(|keyframe| keyframe.get("frame"))
+                .and_then(Value::as_u64);
+            match frame {
+                Some(frame) if !matches!(rest, [PathSegment::Key(key)] if key == "frame") => {
+                    (Some(frame), render(rest))
+                }
+                _ => (None, render(segments)),
+            }
+        }
+        _ => (None, render(segments)),
+    }
+}
+
 fn field_type_error(
     error: &serde_json::Error,
     text: &str,
@@ -216,24 +279,7 @@ fn field_type_error(
             segments.pop();
         }
     }
-    let (keyframe, field) = match segments.as_slice() {
-        [PathSegment::Key(top), PathSegment::Index(index), rest @ ..]
-            if top == "keyframes" && !rest.is_empty() =>
-        {
-            let frame = document
-                .get("keyframes")
-                .and_then(|keyframes| keyframes.get(*index))
-                .and_then(|keyframe| keyframe.get("frame"))
-                .and_then(Value::as_u64);
-            match frame {
-                Some(frame) if !matches!(rest, [PathSegment::Key(key)] if key == "frame") => {
-                    (Some(frame), render(rest))
-                }
-                _ => (None, render(&segments)),
-            }
-        }
-        _ => (None, render(&segments)),
-    };
+    let (keyframe, field) = locate(&segments, document);
     ProjectError::Invalid {
         file: source.to_path_buf(),
         keyframe,
@@ -352,10 +398,13 @@ mod tests {
         let huge = SPEC_EXAMPLE.replace("[1012.0, 310.5]", "[1e999, 310.5]");
         let message = parse(&huge).unwrap_err().to_string();
         assert!(
-            message.starts_with("clip.mocap.json: line 14, column 32: "),
+            message.starts_with("clip.mocap.json: key-frame 0: actors.p1.joints.head.px[0]: "),
             "{message}"
         );
-        assert!(message.contains("too large"), "{message}");
+        assert!(
+            message.contains("too large") && message.contains("(line 14, column 32)"),
+            "{message}"
+        );
         // A tiny exponent is just zero.
         let tiny = SPEC_EXAMPLE.replace("[1012.0, 310.5]", "[1e-999, 310.5]");
         assert_eq!(
