@@ -98,18 +98,4 @@ fn calibration(c: &mut Criterion) {
 }
 
 criterion_group!(benches, pnp, calibration);
-criterion_main!(benches, tmp);
-fn eigen12(c: &mut Criterion) {
-    let mut m =
-        nalgebra::SMatrix::<f64, 12, 12>::from_fn(|i, j| ((i * 7 + j * 3) % 11) as f64 * 0.1);
-    m = m * m.transpose();
-    c.bench_function("tmp eigen 12", |b| {
-        b.iter(|| black_box(m).symmetric_eigen())
-    });
-    let d = nalgebra::DMatrix::<f64>::from_fn(6, 5, |i, j| ((i * 7 + j * 3) % 11) as f64 * 0.1);
-    let r = nalgebra::DVector::<f64>::from_element(6, 1.0);
-    c.bench_function("tmp svd 6x5", |b| {
-        b.iter(|| black_box(d.clone()).svd(true, true).solve(&r, 1e-12))
-    });
-}
-criterion_group!(tmp, eigen12);
+criterion_main!(benches);

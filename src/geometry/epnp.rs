@@ -17,6 +17,7 @@ use nalgebra::{DMatrix, Matrix3, Point2, Point3, Rotation3, Vector3};
 use thiserror::Error;
 
 use super::rotation::nearest_rotation;
+use super::symmetric_eigen::symmetric_eigen;
 
 /// Why a pose could not be estimated.
 #[derive(Debug, Error, Clone, PartialEq)]
@@ -74,19 +75,20 @@ pub fn solve_epnp(
         let d = p.coords - centroid;
         covariance += d * d.transpose();
     }
-    let eigen = covariance.symmetric_eigen();
-    let mut order = [0usize, 1, 2];
-    order.sort_by(|&a, &b| eigen.eigenvalues[b].total_cmp(&eigen.eigenvalues[a]));
-    let largest = eigen.eigenvalues[order[0]];
-    if !(largest.is_finite() && largest > 0.0) || eigen.eigenvalues[order[1]] <= 1e-12 * largest {
+    let covariance_rows: [[f64; 3]; 3] =
+        std::array::from_fn(|i| std::array::from_fn(|j| covariance[(i, j)]));
+    let eigen = symmetric_eigen(&covariance_rows).ok_or(PnpError::NonFinite)?;
+    // Ascending values: the principal directions are the last ones.
+    let (largest, middle, smallest) = (eigen.values[2], eigen.values[1], eigen.values[0]);
+    if !(largest.is_finite() && largest > 0.0) || middle <= 1e-12 * largest {
         return Err(PnpError::Degenerate);
     }
-    let planar = eigen.eigenvalues[order[2]] <= 1e-10 * largest;
+    let planar = smallest <= 1e-10 * largest;
     let control_count = if planar { 3 } else { 4 };
     let mut directions = Vec::with_capacity(3);
-    for &k in order.iter().take(control_count - 1) {
-        let scale = (eigen.eigenvalues[k] / n as f64).sqrt();
-        directions.push(eigen.eigenvectors.column(k).into_owned() * scale);
+    for k in (0..3).rev().take(control_count - 1) {
+        let scale = (eigen.values[k].max(0.0) / n as f64).sqrt();
+        directions.push(Vector3::from(eigen.vector(k)) * scale);
     }
     let mut controls_in_world = vec![centroid];
     controls_in_world.extend(directions.iter().map(|d| centroid + d));
@@ -110,7 +112,7 @@ pub fn solve_epnp(
     // MᵀM accumulated point by point, always 12 × 12: in the planar case the fourth control
     // point's block gets a large diagonal so that its eigenvectors never count as null.
     let dim = 3 * control_count;
-    let mut mtm = nalgebra::SMatrix::<f64, 12, 12>::zeros();
+    let mut mtm = [[0.0_f64; 12]; 12];
     let mut row_u = [0.0; 12];
     let mut row_v = [0.0; 12];
     for (alpha, q) in alphas.iter().zip(&normalized) {
@@ -122,28 +124,18 @@ pub fn solve_epnp(
         }
         for a in 0..dim {
             for b in a..dim {
-                mtm[(a, b)] += row_u[a] * row_u[b] + row_v[a] * row_v[b];
+                mtm[b][a] += row_u[a] * row_u[b] + row_v[a] * row_v[b];
             }
         }
     }
-    for a in 0..dim {
-        for b in 0..a {
-            mtm[(a, b)] = mtm[(b, a)];
-        }
+    let trace: f64 = (0..dim).map(|a| mtm[a][a]).sum();
+    for (a, row) in mtm.iter_mut().enumerate().skip(dim) {
+        row[a] = 1e3 * (trace + 1.0);
     }
-    let padding = 1e3 * (mtm.trace() + 1.0);
-    for a in dim..12 {
-        mtm[(a, a)] = padding;
-    }
-    let eigen = mtm.symmetric_eigen();
-    let mut order: Vec<usize> = (0..12).collect();
-    order.sort_by(|&a, &b| eigen.eigenvalues[a].total_cmp(&eigen.eigenvalues[b]));
+    // Only the lower triangle is filled; the decomposition reads just that.
+    let eigen = symmetric_eigen(&mtm).ok_or(PnpError::NonFinite)?;
     let beta_count = if planar { 3 } else { 4 };
-    let null_vectors: Vec<Vec<f64>> = order
-        .iter()
-        .take(beta_count)
-        .map(|&k| eigen.eigenvectors.column(k).iter().copied().collect())
-        .collect();
+    let null_vectors: Vec<Vec<f64>> = (0..beta_count).map(|k| eigen.vector(k).to_vec()).collect();
 
     // Differences of the null vectors over each pair of control points, and the pairs'
     // squared distances in the world.

@@ -8,5 +8,6 @@ pub mod epnp;
 pub mod homography;
 pub mod least_squares;
 pub mod rotation;
+pub mod symmetric_eigen;
 
 pub use camera::PinholeCamera;
