@@ -6,6 +6,7 @@
 //! headless `solve` command and the window call the same [`motion::solve_project`].
 
 pub mod body;
+pub mod bvh;
 pub mod eval;
 pub mod export;
 pub mod geometry;

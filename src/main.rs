@@ -8,7 +8,9 @@ use anyhow::{Context, Result, bail};
 use clap::{Parser, Subcommand, ValueEnum};
 
 use mocap_annotator::eval::calibration::calibration_report;
-use mocap_annotator::export::{cameras_json::cameras_json, write_file_atomic};
+use mocap_annotator::export::{
+    cameras_json::cameras_json, joints_csv::joints_csv, write_file_atomic,
+};
 use mocap_annotator::motion::solve_project;
 use mocap_annotator::project::load_project;
 
@@ -55,6 +57,12 @@ struct SolveArgs {
 }
 
 #[derive(Copy, Clone, Debug, PartialEq, Eq, ValueEnum)]
+enum EvalCamera {
+    Static,
+    Panzoom,
+}
+
+#[derive(Copy, Clone, Debug, PartialEq, Eq, ValueEnum)]
 enum BvhUnits {
     M,
     Cm,
@@ -65,6 +73,21 @@ struct EvalArgs {
     /// The synthetic camera-calibration experiment.
     #[arg(long)]
     calibration: bool,
+    /// Motion capture takes (BVH) to film with a synthetic camera and reconstruct.
+    #[arg(long, value_name = "FILE.bvh", num_args = 1..)]
+    bvh: Vec<PathBuf>,
+    /// The synthetic camera of the BVH experiment.
+    #[arg(long, value_enum, default_value_t = EvalCamera::Static)]
+    camera: EvalCamera,
+    /// Give no depth hints.
+    #[arg(long)]
+    no_hints: bool,
+    /// Frames between key-frames (at 30 fps).
+    #[arg(long, default_value_t = 10)]
+    keyframe_step: usize,
+    /// Pixel noise of the clicked joints.
+    #[arg(long, default_value_t = 2.0)]
+    joint_noise: f64,
     /// Trials per set-up.
     #[arg(long, default_value_t = 200)]
     trials: usize,
@@ -95,14 +118,11 @@ fn open_window(_file: Option<&Path>) -> Result<()> {
 }
 
 fn not_yet(what: &str) -> anyhow::Error {
-    anyhow::anyhow!("{what} is not yet available in this version (only --cameras is)")
+    anyhow::anyhow!("{what} is not yet available in this version (--cameras and --joints are)")
 }
 
 fn solve(args: &SolveArgs) -> Result<()> {
     // Refuse unavailable outputs before any work, so a script learns at once.
-    if args.joints.is_some() {
-        return Err(not_yet("--joints"));
-    }
     if args.bvh.is_some() {
         return Err(not_yet("--bvh"));
     }
@@ -114,6 +134,14 @@ fn solve(args: &SolveArgs) -> Result<()> {
     let clip = project.clip()?;
     let solution =
         solve_project(&project, &clip).with_context(|| format!("{}", args.project.display()))?;
+    if let Some(path) = &args.joints {
+        let actors = solution
+            .all_actors()
+            .with_context(|| format!("{}", args.project.display()))?;
+        let text = joints_csv(actors, clip.frame_count);
+        write_file_atomic(path, text.as_bytes())
+            .with_context(|| format!("{}: cannot write", path.display()))?;
+    }
     if let Some(path) = &args.cameras {
         let text = cameras_json(&solution.cameras)
             .with_context(|| format!("{}: cannot serialize the cameras", path.display()))?;
@@ -124,8 +152,11 @@ fn solve(args: &SolveArgs) -> Result<()> {
 }
 
 fn eval(args: &EvalArgs) -> Result<()> {
+    if !args.bvh.is_empty() {
+        return eval_bvh(args);
+    }
     if !args.calibration {
-        bail!("say which experiment to run: --calibration");
+        bail!("say which experiment to run: --calibration or --bvh FILE");
     }
     println!(
         "| set-up | estimates | failures | focal median | focal max | rotation median | rotation max | focal > 4 % | focal median at the Cramér–Rao bound |"
@@ -145,6 +176,82 @@ fn eval(args: &EvalArgs) -> Result<()> {
             row.focal_bound_median_pct
                 .map_or("–".to_string(), |b| format!("{b:.3} %"))
         );
+    }
+    Ok(())
+}
+
+fn eval_bvh(args: &EvalArgs) -> Result<()> {
+    use mocap_annotator::eval::body::{BodyEvalSettings, CameraMode, evaluate_bvh};
+    let settings = BodyEvalSettings {
+        camera: match args.camera {
+            EvalCamera::Static => CameraMode::Static,
+            EvalCamera::Panzoom => CameraMode::PanZoom,
+        },
+        depth_hints: !args.no_hints,
+        keyframe_step: args.keyframe_step,
+        joint_noise_px: args.joint_noise,
+        seed: args.seed,
+        ..BodyEvalSettings::default()
+    };
+    println!(
+        "| take | key-frames | MPJPE mm | PA-MPJPE mm | root-relative mm | segment direction ° | Table-1 mean ° | stature true / fitted m | fit s |"
+    );
+    println!("|---|---:|---:|---:|---:|---:|---:|---:|---:|");
+    let mut rows = Vec::new();
+    for path in &args.bvh {
+        let text = std::fs::read_to_string(path)
+            .with_context(|| format!("{}: cannot read", path.display()))?;
+        let motion = mocap_annotator::bvh::parse_bvh(&text)
+            .with_context(|| format!("{}", path.display()))?;
+        let name = path
+            .file_stem()
+            .map(|s| s.to_string_lossy().into_owned())
+            .unwrap_or_default();
+        match evaluate_bvh(&motion, &settings) {
+            Ok(r) => {
+                println!(
+                    "| {name} | {} | {:.1} | {:.1} | {:.1} | {:.2} | {:.2} | {:.2} / {:.2} | {:.2} |",
+                    r.keyframes,
+                    r.mpjpe_mm,
+                    r.pa_mpjpe_mm,
+                    r.root_relative_mpjpe_mm,
+                    r.segment_direction_deg,
+                    r.table1_mean_deg,
+                    r.stature_true_m,
+                    r.stature_fitted_m,
+                    r.fit_seconds
+                );
+                rows.push(r);
+            }
+            Err(error) => println!("| {name} | failed: {error} | | | | | | | |"),
+        }
+    }
+    if rows.len() > 1 {
+        let mean = |f: &dyn Fn(&mocap_annotator::eval::body::BodyEvalReport) -> f64| {
+            rows.iter().map(f).sum::<f64>() / rows.len() as f64
+        };
+        println!(
+            "| **mean** | | {:.1} | {:.1} | {:.1} | {:.2} | {:.2} | | |",
+            mean(&|r| r.mpjpe_mm),
+            mean(&|r| r.pa_mpjpe_mm),
+            mean(&|r| r.root_relative_mpjpe_mm),
+            mean(&|r| r.segment_direction_deg),
+            mean(&|r| r.table1_mean_deg)
+        );
+    }
+    if let Some(first) = rows.first() {
+        println!();
+        println!("Per segment (mean over the takes), vertical / horizontal angle error °:");
+        for name in first.segment_angles.keys() {
+            let v = rows.iter().map(|r| r.segment_angles[name].0).sum::<f64>() / rows.len() as f64;
+            let h = rows
+                .iter()
+                .map(|r| r.segment_angles[name].1)
+                .filter(|x| x.is_finite())
+                .sum::<f64>()
+                / rows.len() as f64;
+            println!("- {name}: {v:.2} / {h:.2}");
+        }
     }
     Ok(())
 }

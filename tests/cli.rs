@@ -997,11 +997,7 @@ fn straight_down_view_solves_with_a_known_focal_length() {
 #[test]
 fn outputs_not_yet_available_fail_clearly() {
     let project = to_text(&valid_project(Motion::Moving));
-    for (option, target) in [
-        ("--joints", "x.csv"),
-        ("--bvh", "out/"),
-        ("--angles", "a.csv"),
-    ] {
+    for (option, target) in [("--bvh", "out/"), ("--angles", "a.csv")] {
         let outcome = run_with(Some(project.as_bytes()), |path| {
             vec![
                 "solve".into(),
@@ -1080,4 +1076,46 @@ fn solve_without_a_project_is_a_usage_error() {
         "{report}"
     );
     assert!(!outcome.stderr().contains("panicked"), "{report}");
+}
+
+/// The demo project solves end to end and its joints CSV has a row per frame per joint.
+#[test]
+fn the_demo_writes_a_joints_row_for_every_frame_and_joint() {
+    let scratch = tempfile::TempDir::new().unwrap();
+    let joints = scratch.path().join("joints.csv");
+    let demo = concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/assets/demo/balancing.mocap.json"
+    );
+    let before = fs::read(demo).unwrap();
+    let output = Command::new(env!("CARGO_BIN_EXE_mocap-annotator"))
+        .args(["solve", demo, "--joints"])
+        .arg(&joints)
+        .output()
+        .unwrap();
+    assert!(
+        output.status.success(),
+        "{}",
+        String::from_utf8_lossy(&output.stderr)
+    );
+    assert_eq!(fs::read(demo).unwrap(), before, "the project file changed");
+    let text = fs::read_to_string(&joints).unwrap();
+    let mut lines = text.lines();
+    assert_eq!(
+        lines.next(),
+        Some("frame,actor,joint,x_m,y_m,z_m,source,reprojection_px")
+    );
+    let rows: Vec<Vec<&str>> = lines.map(|l| l.split(',').collect()).collect();
+    assert_eq!(rows.len(), 100 * 19);
+    for row in &rows {
+        assert_eq!(row.len(), 8);
+        for value in &row[3..6] {
+            assert!(value.parse::<f64>().unwrap().is_finite());
+        }
+        assert!(row[6] == "keyframe" || row[6] == "inbetween");
+    }
+    // Key-frames every 10th frame, with reprojection errors on the marked joints.
+    let keyframe_rows = rows.iter().filter(|r| r[6] == "keyframe").count();
+    assert_eq!(keyframe_rows, 10 * 19);
+    assert!(rows.iter().any(|r| r[6] == "keyframe" && !r[7].is_empty()));
 }

@@ -1,6 +1,10 @@
-//! The human body: the default skeleton's joints (and, as the fit lands, its hierarchy,
-//! forward kinematics, limb IK, joint limits and the key-frame fit).
+//! The human body: the default skeleton's joints and bones, poses and forward kinematics,
+//! joint limits, and the key-frame fit (EPnP trunk, limb placement, bundle adjustment).
 
+pub mod fit;
 pub mod joint;
+pub mod limits;
+pub mod skeleton;
 
 pub use joint::Joint;
+pub use skeleton::{Bone, BoneLengths, Pose};

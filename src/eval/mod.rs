@@ -1,4 +1,5 @@
 //! Evaluation experiments: synthetic cameras and (as the fit lands) real motion capture
 //! filmed by a synthetic camera. Shared by the `eval` command and the accuracy tests.
 
+pub mod body;
 pub mod calibration;

@@ -2,6 +2,7 @@
 //! written atomically.
 
 pub mod cameras_json;
+pub mod joints_csv;
 
 use std::io::Write;
 use std::path::{Path, PathBuf};

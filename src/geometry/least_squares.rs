@@ -187,39 +187,44 @@ impl<'a> LeastSquaresProblem<'a> {
         }
     }
 
+    /// Residuals and Jacobian (row-major, residuals × parameters) of one block at `x`, by
+    /// central differences.
+    fn block_jacobian(block: &ResidualBlock<'_>, x: &[f64], scratch: &mut Scratch) {
+        let m = block.residual_count;
+        let k = block.parameters.len();
+        scratch.local.clear();
+        scratch.local.extend(block.parameters.iter().map(|&p| x[p]));
+        scratch.residuals.clear();
+        scratch.residuals.resize(m, 0.0);
+        (block.evaluate)(&scratch.local, &mut scratch.residuals);
+        scratch.jacobian.clear();
+        scratch.jacobian.resize(m * k, 0.0);
+        scratch.plus.resize(m, 0.0);
+        scratch.minus.resize(m, 0.0);
+        for j in 0..k {
+            let original = scratch.local[j];
+            let h = 1e-6 * original.abs().max(1.0);
+            scratch.local[j] = original + h;
+            (block.evaluate)(&scratch.local, &mut scratch.plus);
+            scratch.local[j] = original - h;
+            (block.evaluate)(&scratch.local, &mut scratch.minus);
+            scratch.local[j] = original;
+            for i in 0..m {
+                scratch.jacobian[i * k + j] = (scratch.plus[i] - scratch.minus[i]) / (2.0 * h);
+            }
+        }
+    }
+
     /// JᵀJ and Jᵀr at `x`, by central differences block by block.
     fn normal_equations(&self, x: &[f64], jtj: &mut DMatrix<f64>, jtr: &mut DVector<f64>) {
         jtj.fill(0.0);
         jtr.fill(0.0);
-        let mut local = Vec::new();
-        let mut residuals = Vec::new();
-        let mut plus = Vec::new();
-        let mut minus = Vec::new();
-        let mut jacobian = Vec::new();
+        let mut scratch = Scratch::default();
         for block in &self.blocks {
+            Self::block_jacobian(block, x, &mut scratch);
             let m = block.residual_count;
             let k = block.parameters.len();
-            local.clear();
-            local.extend(block.parameters.iter().map(|&p| x[p]));
-            residuals.clear();
-            residuals.resize(m, 0.0);
-            (block.evaluate)(&local, &mut residuals);
-            jacobian.clear();
-            jacobian.resize(m * k, 0.0);
-            plus.resize(m, 0.0);
-            minus.resize(m, 0.0);
-            for j in 0..k {
-                let original = local[j];
-                let h = 1e-6 * original.abs().max(1.0);
-                local[j] = original + h;
-                (block.evaluate)(&local, &mut plus);
-                local[j] = original - h;
-                (block.evaluate)(&local, &mut minus);
-                local[j] = original;
-                for i in 0..m {
-                    jacobian[i * k + j] = (plus[i] - minus[i]) / (2.0 * h);
-                }
-            }
+            let (jacobian, residuals) = (&scratch.jacobian, &scratch.residuals);
             for a in 0..k {
                 let pa = block.parameters[a];
                 let mut g = 0.0;
@@ -237,6 +242,275 @@ impl<'a> LeastSquaresProblem<'a> {
                 }
             }
         }
+    }
+
+    /// Minimizes the cost from `x` for a problem whose parameters are a few global ones
+    /// (`0..layout.global`) and groups that no residual block shares (each block reads the
+    /// globals and at most one group): the "arrowhead" of bundle adjustment. Each step
+    /// eliminates the groups by the Schur complement, so its cost grows linearly with the
+    /// number of groups instead of cubically with the number of parameters.
+    pub fn solve_grouped(
+        &self,
+        x: &mut [f64],
+        layout: &GroupLayout,
+        options: &SolverOptions,
+    ) -> SolverReport {
+        let Some(block_groups) = self.block_groups(layout) else {
+            // A block that spans two groups: fall back to the dense solver.
+            return self.solve(x, options);
+        };
+        let initial_cost = self.cost(x);
+        let mut cost = initial_cost;
+        let mut lambda = 1e-3;
+        let mut nu = 2.0;
+        let mut iterations = 0;
+        if !cost.is_finite() || self.parameter_count == 0 {
+            return SolverReport {
+                iterations,
+                initial_cost,
+                final_cost: cost,
+            };
+        }
+        let mut candidate = x.to_vec();
+        while iterations < options.max_iterations {
+            iterations += 1;
+            let system = self.grouped_normal_equations(x, layout, &block_groups);
+            if system.gradient_max() < 1e-300 {
+                break;
+            }
+            let mut improved = false;
+            for _attempt in 0..30 {
+                let Some(step) = system.damped_step(lambda) else {
+                    lambda *= nu;
+                    nu *= 2.0;
+                    continue;
+                };
+                for i in 0..x.len() {
+                    candidate[i] = x[i] + step[i];
+                }
+                let new_cost = self.cost(&candidate);
+                let predicted = system.predicted_decrease(&step);
+                let gain = if predicted > 0.0 {
+                    (cost - new_cost) / predicted
+                } else {
+                    -1.0
+                };
+                if new_cost < cost && gain > 0.0 {
+                    let step_norm = step.iter().map(|v| v * v).sum::<f64>().sqrt();
+                    let x_norm = x.iter().map(|v| v * v).sum::<f64>().sqrt();
+                    x.copy_from_slice(&candidate);
+                    let relative_decrease = (cost - new_cost) / cost.max(1e-300);
+                    cost = new_cost;
+                    lambda *= (1.0_f64 / 3.0).max(1.0 - (2.0 * gain - 1.0).powi(3));
+                    nu = 2.0;
+                    improved = true;
+                    if relative_decrease < options.cost_tolerance
+                        || step_norm < options.step_tolerance * (x_norm + options.step_tolerance)
+                    {
+                        return SolverReport {
+                            iterations,
+                            initial_cost,
+                            final_cost: cost,
+                        };
+                    }
+                    break;
+                }
+                lambda *= nu;
+                nu *= 2.0;
+            }
+            if !improved {
+                break;
+            }
+        }
+        SolverReport {
+            iterations,
+            initial_cost,
+            final_cost: cost,
+        }
+    }
+
+    /// The group each block reads (None: globals only), or None if a block reads two groups.
+    fn block_groups(&self, layout: &GroupLayout) -> Option<Vec<Option<usize>>> {
+        let group_of = |p: usize| -> Option<usize> {
+            if p < layout.global {
+                return None;
+            }
+            layout.groups.iter().position(|r| r.contains(&p))
+        };
+        let mut out = Vec::with_capacity(self.blocks.len());
+        for block in &self.blocks {
+            let mut group = None;
+            for &p in &block.parameters {
+                if p >= layout.global {
+                    let this = group_of(p)?;
+                    match group {
+                        None => group = Some(this),
+                        Some(g) if g == this => {}
+                        Some(_) => return None,
+                    }
+                }
+            }
+            out.push(group);
+        }
+        Some(out)
+    }
+
+    fn grouped_normal_equations(
+        &self,
+        x: &[f64],
+        layout: &GroupLayout,
+        block_groups: &[Option<usize>],
+    ) -> GroupedSystem {
+        let g = layout.global;
+        let mut system = GroupedSystem {
+            global: g,
+            ranges: layout.groups.clone(),
+            u: DMatrix::zeros(g, g),
+            v: layout
+                .groups
+                .iter()
+                .map(|r| DMatrix::zeros(r.len(), r.len()))
+                .collect(),
+            w: layout
+                .groups
+                .iter()
+                .map(|r| DMatrix::zeros(g, r.len()))
+                .collect(),
+            b_global: DVector::zeros(g),
+            b_groups: layout
+                .groups
+                .iter()
+                .map(|r| DVector::zeros(r.len()))
+                .collect(),
+        };
+        let mut scratch = Scratch::default();
+        for (block, group) in self.blocks.iter().zip(block_groups) {
+            Self::block_jacobian(block, x, &mut scratch);
+            let m = block.residual_count;
+            let k = block.parameters.len();
+            let (jacobian, residuals) = (&scratch.jacobian, &scratch.residuals);
+            let offset = group.map_or(0, |i| layout.groups[i].start);
+            for a in 0..k {
+                let pa = block.parameters[a];
+                let mut gradient = 0.0;
+                for i in 0..m {
+                    gradient += jacobian[i * k + a] * residuals[i];
+                }
+                let a_global = pa < g;
+                if a_global {
+                    system.b_global[pa] += gradient;
+                } else if let Some(i) = group {
+                    system.b_groups[*i][pa - offset] += gradient;
+                }
+                for b in 0..k {
+                    let pb = block.parameters[b];
+                    let mut s = 0.0;
+                    for i in 0..m {
+                        s += jacobian[i * k + a] * jacobian[i * k + b];
+                    }
+                    let b_global = pb < g;
+                    match (a_global, b_global, group) {
+                        (true, true, _) => system.u[(pa, pb)] += s,
+                        (true, false, Some(i)) => system.w[*i][(pa, pb - offset)] += s,
+                        (false, false, Some(i)) => {
+                            system.v[*i][(pa - offset, pb - offset)] += s;
+                        }
+                        _ => {}
+                    }
+                }
+            }
+        }
+        system
+    }
+}
+
+/// Which parameters are global and which form groups, for [`LeastSquaresProblem::solve_grouped`].
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct GroupLayout {
+    /// Parameters `0..global` are shared by all groups.
+    pub global: usize,
+    /// Disjoint ranges of parameters, each read only by its own blocks (and the globals).
+    pub groups: Vec<std::ops::Range<usize>>,
+}
+
+#[derive(Default)]
+struct Scratch {
+    local: Vec<f64>,
+    residuals: Vec<f64>,
+    plus: Vec<f64>,
+    minus: Vec<f64>,
+    jacobian: Vec<f64>,
+}
+
+/// The normal equations [U W; Wᵀ V] of a grouped problem and the gradient b = Jᵀr.
+struct GroupedSystem {
+    global: usize,
+    ranges: Vec<std::ops::Range<usize>>,
+    u: DMatrix<f64>,
+    v: Vec<DMatrix<f64>>,
+    w: Vec<DMatrix<f64>>,
+    b_global: DVector<f64>,
+    b_groups: Vec<DVector<f64>>,
+}
+
+impl GroupedSystem {
+    fn gradient_max(&self) -> f64 {
+        self.b_groups
+            .iter()
+            .map(|b| b.amax())
+            .fold(self.b_global.amax(), f64::max)
+    }
+
+    /// The Levenberg–Marquardt step for damping `lambda`, by the Schur complement.
+    fn damped_step(&self, lambda: f64) -> Option<Vec<f64>> {
+        let g = self.global;
+        let damp = |m: &DMatrix<f64>| {
+            let mut d = m.clone();
+            for i in 0..d.nrows() {
+                d[(i, i)] += lambda * m[(i, i)].max(1e-12);
+            }
+            d
+        };
+        let mut schur = damp(&self.u);
+        let mut rhs = -&self.b_global;
+        let mut inverses = Vec::with_capacity(self.v.len());
+        for ((v, w), b) in self.v.iter().zip(&self.w).zip(&self.b_groups) {
+            let cholesky = damp(v).cholesky()?;
+            // Y = W·V⁻¹ (g × n): solve V·Yᵀ = Wᵀ.
+            let y_t = cholesky.solve(&w.transpose());
+            schur -= y_t.transpose() * w.transpose();
+            rhs += y_t.transpose() * b;
+            inverses.push(cholesky);
+        }
+        let delta_global = if g > 0 {
+            schur.cholesky()?.solve(&rhs)
+        } else {
+            DVector::zeros(0)
+        };
+        let mut step = vec![0.0; g + self.ranges.iter().map(|r| r.len()).sum::<usize>()];
+        let total = self.ranges.iter().map(|r| r.end).max().unwrap_or(g).max(g);
+        step.resize(total, 0.0);
+        step[..g].copy_from_slice(delta_global.as_slice());
+        for (i, range) in self.ranges.iter().enumerate() {
+            let local_rhs = -&self.b_groups[i] - self.w[i].transpose() * &delta_global;
+            let delta = inverses[i].solve(&local_rhs);
+            step[range.clone()].copy_from_slice(delta.as_slice());
+        }
+        step.iter().all(|v| v.is_finite()).then_some(step)
+    }
+
+    /// 2·δᵀ(−b) − δᵀ·JᵀJ·δ: the decrease of the cost that the linear model predicts.
+    fn predicted_decrease(&self, step: &[f64]) -> f64 {
+        let g = self.global;
+        let dg = DVector::from_column_slice(&step[..g]);
+        let mut quadratic = dg.dot(&(&self.u * &dg));
+        let mut linear = -dg.dot(&self.b_global);
+        for (i, range) in self.ranges.iter().enumerate() {
+            let dl = DVector::from_column_slice(&step[range.clone()]);
+            quadratic += 2.0 * dg.dot(&(&self.w[i] * &dl)) + dl.dot(&(&self.v[i] * &dl));
+            linear -= dl.dot(&self.b_groups[i]);
+        }
+        2.0 * linear - quadratic
     }
 }
 
@@ -258,6 +532,33 @@ mod tests {
             "{x:?} {report:?}"
         );
         assert!(report.final_cost < 1e-12);
+    }
+
+    #[test]
+    fn grouped_solve_matches_the_dense_one() {
+        // Two lines y = a + b_i·t sharing the intercept a (global) with own slopes (groups).
+        let data = [
+            [(0.0, 1.0), (1.0, 3.1), (2.0, 4.9)],
+            [(0.0, 0.8), (1.0, -0.1), (2.0, -1.2)],
+        ];
+        let mut problem = LeastSquaresProblem::new(3);
+        for (i, line) in data.iter().enumerate() {
+            for &(t, y) in line {
+                problem.add_block(vec![0, 1 + i], 1, move |p, r| r[0] = p[0] + p[1] * t - y);
+            }
+        }
+        problem.add_block(vec![1], 1, |p, r| r[0] = 0.1 * (p[0] - 2.0));
+        let mut dense = [0.0; 3];
+        problem.solve(&mut dense, &SolverOptions::default());
+        let mut grouped = [0.0; 3];
+        let layout = GroupLayout {
+            global: 1,
+            groups: vec![1..2, 2..3],
+        };
+        problem.solve_grouped(&mut grouped, &layout, &SolverOptions::default());
+        for (a, b) in dense.iter().zip(&grouped) {
+            assert!((a - b).abs() < 1e-8, "{dense:?} vs {grouped:?}");
+        }
     }
 
     #[test]

@@ -1,0 +1,958 @@
+//! The key-frame fit (Goenetxea et al.): from the joints clicked on an actor's key-frames and
+//! the calibrated cameras, a 3D pose per key-frame and one set of bone lengths.
+//!
+//! 1. Bone lengths start from the stature prior and the default proportions.
+//! 2. Each key-frame, in time order: the trunk (pelvis, hips, neck, shoulders, head) is placed
+//!    rigidly by EPnP with refinement ([`crate::geometry::epnp`]), and so is its planar
+//!    alternative (the trunk leaning the other way); each limb bone is then placed on the ray
+//!    of its child joint at its length from its parent: the two intersections of ray and
+//!    sphere are the mirror ambiguity, settled by the user's depth hint, then by the joint
+//!    limits, then by continuity with the previous key-frame, then by the lower error. A
+//!    bone settled without a hint and with both sides plausible is recorded as guessed.
+//! 3. Bundle adjustment: Levenberg–Marquardt over every key-frame's pose and the shared bone
+//!    lengths together (Schur complement on the lengths), on the reprojection error with
+//!    priors (left/right symmetry and proportions of the lengths, the stature), the joint
+//!    limits ([`super::limits`]), the floor (no joint below it, the lowest foot point near it
+//!    — robustly, so that jumps may leave it) and the depth hints.
+//! 4. Each guessed bone is flipped to its mirror and kept flipped if the key-frame's cost
+//!    drops; then a last bundle adjustment.
+
+use nalgebra::{Point2, Point3, Rotation3, Vector3};
+use thiserror::Error;
+
+use super::joint::Joint;
+use super::limits::{LIMIT_RESIDUALS, limit_residuals};
+use super::skeleton::{ANKLE_HEIGHT_FRACTION, Bone, BoneLengths, Pose};
+use crate::geometry::PinholeCamera;
+use crate::geometry::epnp::{PnpIntrinsics, solve_pnp};
+use crate::geometry::least_squares::{GroupLayout, LeastSquaresProblem, SolverOptions};
+use crate::geometry::rotation::{angle_between_deg, rotation_from_vector, rotation_to_vector};
+
+/// Which side of its parent joint a joint is on, along the camera's line of sight.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum DepthOrder {
+    Nearer,
+    Farther,
+}
+
+/// One clicked joint.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct JointObservation {
+    pub point_in_image: Point2<f64>,
+    /// The click's uncertainty in pixels (larger for an occluded, guessed joint).
+    pub sigma_px: f64,
+    pub depth: Option<DepthOrder>,
+}
+
+/// Everything known of one actor in one key-frame.
+#[derive(Debug, Clone, PartialEq)]
+pub struct KeyframeObservations {
+    pub frame: u64,
+    pub camera: PinholeCamera,
+    /// Indexed by [`Joint::index`]; `None` where not marked.
+    pub joints: [Option<JointObservation>; Joint::COUNT],
+}
+
+/// Priors of the fit.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct FitSettings {
+    /// The actor's known stature, if any.
+    pub stature_m: Option<f64>,
+    /// Iterations of each bundle adjustment.
+    pub max_iterations: usize,
+}
+
+impl Default for FitSettings {
+    fn default() -> Self {
+        Self {
+            stature_m: None,
+            max_iterations: 30,
+        }
+    }
+}
+
+/// The fitted pose of one key-frame.
+#[derive(Debug, Clone, PartialEq)]
+pub struct KeyframeFit {
+    pub frame: u64,
+    pub pose: Pose,
+    /// Bones whose mirror side was settled without a hint, both sides being plausible.
+    pub guessed: Vec<Bone>,
+    /// Image distance between each projected joint and its click (None where unmarked).
+    pub reprojection_px: [Option<f64>; Joint::COUNT],
+}
+
+/// The fit of one actor over all its key-frames.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ActorFit {
+    pub lengths: BoneLengths,
+    pub stature_m: f64,
+    pub keyframes: Vec<KeyframeFit>,
+}
+
+/// Why an actor could not be fitted.
+#[derive(Debug, Error, Clone, PartialEq)]
+pub enum FitError {
+    #[error("no key-frame has joints of this actor")]
+    NoKeyframes,
+    #[error(
+        "key-frame {frame}: too few trunk joints to place the body ({found} of pelvis, hips, shoulders, neck, head; at least 4 are needed, or a neighbouring key-frame)"
+    )]
+    TooFewTrunkJoints { frame: u64, found: usize },
+    #[error("key-frame {frame}: the fit did not give a finite pose")]
+    NotFinite { frame: u64 },
+}
+
+const DEFAULT_STATURE_M: f64 = 1.70;
+const POSE_PARAMETERS: usize = 9 + 3 * 15;
+/// Global parameters: ln of each bone length, then ln stature.
+const GLOBAL_PARAMETERS: usize = Bone::COUNT + 1;
+
+/// Writes a pose as parameters: pelvis position, pelvis and chest rotation vectors, then the
+/// 15 free directions (not normalized in the solver; a gauge residual keeps them unit).
+fn pose_to_parameters(pose: &Pose, out: &mut [f64]) {
+    out[0..3].copy_from_slice(pose.pelvis_position.coords.as_slice());
+    out[3..6].copy_from_slice(rotation_to_vector(&pose.pelvis).as_slice());
+    out[6..9].copy_from_slice(rotation_to_vector(&pose.chest).as_slice());
+    for (i, d) in pose.free_directions.iter().enumerate() {
+        out[9 + 3 * i..12 + 3 * i].copy_from_slice(d.as_slice());
+    }
+}
+
+fn pose_from_parameters(p: &[f64]) -> Pose {
+    let v = |i: usize| Vector3::new(p[i], p[i + 1], p[i + 2]);
+    let free_directions = std::array::from_fn(|i| {
+        let d = v(9 + 3 * i);
+        d.try_normalize(1e-12).unwrap_or_else(|| -Vector3::z())
+    });
+    Pose {
+        pelvis_position: Point3::from(v(0)),
+        pelvis: rotation_from_vector(&v(3)),
+        chest: rotation_from_vector(&v(6)),
+        free_directions,
+    }
+}
+
+fn lengths_from_parameters(global: &[f64]) -> BoneLengths {
+    BoneLengths(std::array::from_fn(|i| global[i].exp()))
+}
+
+/// Residuals of one key-frame that depend on the pose and the lengths: reprojection (in
+/// σ units), depth hints, the floor and the foot contact.
+const fn observation_residual_count() -> usize {
+    2 * Joint::COUNT + Joint::COUNT + Joint::COUNT + 1
+}
+
+fn observation_residuals(
+    pose: &Pose,
+    lengths: &BoneLengths,
+    stature: f64,
+    observations: &KeyframeObservations,
+    out: &mut [f64],
+) {
+    let joints = pose.joint_positions(lengths);
+    let camera = &observations.camera;
+    out.fill(0.0);
+    for (i, observed) in observations.joints.iter().enumerate() {
+        let Some(observed) = observed else { continue };
+        let p = camera.point_in_camera(&joints[i]);
+        let z = p.z.max(0.05);
+        let u = camera.focal_px * p.x / z + camera.principal_point.x;
+        let v = camera.focal_px * p.y / z + camera.principal_point.y;
+        out[2 * i] = (u - observed.point_in_image.x) / observed.sigma_px;
+        out[2 * i + 1] = (v - observed.point_in_image.y) / observed.sigma_px;
+        // Depth hint against the parent joint, with a 2 cm margin.
+        if let (Some(order), Some(bone)) = (observed.depth, Bone::ending_at(Joint::ALL[i])) {
+            let parent = bone.joints().0;
+            let parent_depth = camera.point_in_camera(&joints[parent.index()]).z;
+            let difference = p.z - parent_depth;
+            let violation = match order {
+                DepthOrder::Nearer => difference + 0.02,
+                DepthOrder::Farther => 0.02 - difference,
+            };
+            out[2 * Joint::COUNT + i] = violation.max(0.0) / 0.02;
+        }
+    }
+    // No joint below the floor (1 cm scale).
+    for (i, joint) in joints.iter().enumerate() {
+        out[3 * Joint::COUNT + i] = (-joint.z).max(0.0) / 0.01;
+    }
+    // The lowest foot point near the floor: a soft minimum, robust (Huber beyond 3σ) so
+    // that a jump, which the shared bone lengths place, may leave the floor.
+    let ankle_height = ANKLE_HEIGHT_FRACTION * stature;
+    let heights = [
+        joints[Joint::LeftAnkle.index()].z - ankle_height,
+        joints[Joint::RightAnkle.index()].z - ankle_height,
+        joints[Joint::LeftToe.index()].z,
+        joints[Joint::RightToe.index()].z,
+    ];
+    let temperature = 0.01;
+    let low = heights.iter().copied().fold(f64::INFINITY, f64::min);
+    let soft_min = low
+        - temperature
+            * heights
+                .iter()
+                .map(|h| (-(h - low) / temperature).exp())
+                .sum::<f64>()
+                .ln();
+    out[4 * Joint::COUNT] = huber(soft_min / 0.03);
+}
+
+/// Quadratic cost up to 3σ, linear beyond.
+fn huber(r: f64) -> f64 {
+    const K: f64 = 3.0;
+    if r.abs() <= K {
+        r
+    } else {
+        r.signum() * (2.0 * K * r.abs() - K * K).sqrt()
+    }
+}
+
+/// Standard deviation of ln(bone length) around the default proportions of the stature.
+const PROPORTION_SIGMA: f64 = 0.15;
+
+/// Priors on the lengths and the stature (globals only).
+fn length_prior_residuals(global: &[f64], settings: &FitSettings, out: &mut [f64]) {
+    let ln_stature = global[Bone::COUNT];
+    let mut k = 0;
+    for bone in Bone::ALL {
+        out[k] =
+            (global[bone.index()] - (bone.stature_fraction().ln() + ln_stature)) / PROPORTION_SIGMA;
+        k += 1;
+    }
+    for bone in Bone::ALL {
+        let mirror = bone.mirror();
+        if mirror.index() > bone.index() {
+            out[k] = (global[bone.index()] - global[mirror.index()]) / 0.03;
+            k += 1;
+        }
+    }
+    out[k] = match settings.stature_m {
+        Some(h) => (ln_stature - h.ln()) / 0.02,
+        None => (ln_stature - DEFAULT_STATURE_M.ln()) / 0.12,
+    };
+}
+
+const LENGTH_PRIOR_RESIDUALS: usize = Bone::COUNT + 8 + 1;
+
+/// Limits and the unit-direction gauge (pose only).
+fn pose_only_residuals(p: &[f64], out: &mut [f64]) {
+    let pose = pose_from_parameters(p);
+    limit_residuals(&pose, &mut out[..LIMIT_RESIDUALS]);
+    // A weak prior that the spine is not bent or twisted (the trunk's length is otherwise
+    // free to slide the neck along its line of sight).
+    out[POSE_ONLY_RESIDUALS - 1] = angle_between_deg(&pose.pelvis, &pose.chest) / SPINE_SIGMA_DEG;
+    for i in 0..15 {
+        let d = Vector3::new(p[9 + 3 * i], p[10 + 3 * i], p[11 + 3 * i]);
+        out[LIMIT_RESIDUALS + i] = (d.norm() - 1.0) * 10.0;
+    }
+}
+
+const POSE_ONLY_RESIDUALS: usize = LIMIT_RESIDUALS + 15 + 1;
+const SPINE_SIGMA_DEG: f64 = 30.0;
+
+/// Adds one key-frame's residual blocks; its pose parameters start at `offset`, the globals
+/// at 0 (or are fixed to `fixed_global` when that is given).
+fn add_keyframe_blocks<'a>(
+    problem: &mut LeastSquaresProblem<'a>,
+    observations: &'a KeyframeObservations,
+    offset: usize,
+    fixed_global: Option<&'a [f64]>,
+) {
+    let pose_indices: Vec<usize> = (offset..offset + POSE_PARAMETERS).collect();
+    match fixed_global {
+        None => {
+            let mut indices: Vec<usize> = (0..GLOBAL_PARAMETERS).collect();
+            indices.extend(&pose_indices);
+            problem.add_block(indices, observation_residual_count(), move |p, r| {
+                let (global, local) = p.split_at(GLOBAL_PARAMETERS);
+                let lengths = lengths_from_parameters(global);
+                let stature = global[Bone::COUNT].exp();
+                observation_residuals(
+                    &pose_from_parameters(local),
+                    &lengths,
+                    stature,
+                    observations,
+                    r,
+                )
+            });
+        }
+        Some(global) => {
+            let lengths = lengths_from_parameters(global);
+            let stature = global[Bone::COUNT].exp();
+            problem.add_block(
+                pose_indices.clone(),
+                observation_residual_count(),
+                move |p, r| {
+                    observation_residuals(
+                        &pose_from_parameters(p),
+                        &lengths,
+                        stature,
+                        observations,
+                        r,
+                    )
+                },
+            );
+        }
+    }
+    problem.add_block(pose_indices, POSE_ONLY_RESIDUALS, pose_only_residuals);
+}
+
+/// Places a bone's child on its ray at the bone's length from `parent`: the two mirror
+/// candidates (nearer first), or the single closest direction when the ray misses the sphere.
+fn ray_sphere_directions(
+    camera: &PinholeCamera,
+    parent: &Point3<f64>,
+    length: f64,
+    child_in_image: &Point2<f64>,
+) -> (Vector3<f64>, Option<Vector3<f64>>) {
+    let centre = camera.centre_in_world();
+    let ray = camera.ray_in_world(child_in_image);
+    let to_parent = parent - centre;
+    let along = ray.dot(&to_parent);
+    let discriminant = along * along - (to_parent.norm_squared() - length * length);
+    let direction = |depth: f64| {
+        let point = centre + ray * depth;
+        (point - parent)
+            .try_normalize(1e-12)
+            .unwrap_or_else(|| -Vector3::z())
+    };
+    if discriminant <= 0.0 {
+        return (direction(along), None);
+    }
+    let root = discriminant.sqrt();
+    (direction(along - root), Some(direction(along + root)))
+}
+
+fn limit_cost(pose: &Pose) -> f64 {
+    let mut r = [0.0; LIMIT_RESIDUALS];
+    limit_residuals(pose, &mut r);
+    r.iter().map(|v| v * v).sum()
+}
+
+/// The trunk joints and their positions in the trunk's own frame (pelvis and chest aligned).
+fn trunk_model(lengths: &BoneLengths) -> Vec<(Joint, Point3<f64>)> {
+    let neck = Point3::new(0.0, 0.0, lengths.get(Bone::Trunk));
+    vec![
+        (Joint::Pelvis, Point3::origin()),
+        (
+            Joint::LeftHip,
+            Point3::new(-lengths.get(Bone::LeftPelvis), 0.0, 0.0),
+        ),
+        (
+            Joint::RightHip,
+            Point3::new(lengths.get(Bone::RightPelvis), 0.0, 0.0),
+        ),
+        (Joint::Neck, neck),
+        (
+            Joint::LeftShoulder,
+            neck + Vector3::new(-lengths.get(Bone::LeftClavicle), 0.0, 0.0),
+        ),
+        (
+            Joint::RightShoulder,
+            neck + Vector3::new(lengths.get(Bone::RightClavicle), 0.0, 0.0),
+        ),
+        (
+            Joint::Head,
+            neck + Vector3::new(0.0, 0.0, lengths.get(Bone::Head)),
+        ),
+    ]
+}
+
+/// Candidate trunk placements (`world_from_trunk`, pelvis position) for a key-frame.
+fn trunk_candidates(
+    observations: &KeyframeObservations,
+    lengths: &BoneLengths,
+) -> Vec<(Rotation3<f64>, Point3<f64>)> {
+    let camera = &observations.camera;
+    let (mut model, mut image) = (Vec::new(), Vec::new());
+    for (joint, point) in trunk_model(lengths) {
+        if let Some(observed) = &observations.joints[joint.index()] {
+            model.push(point);
+            image.push(observed.point_in_image);
+        }
+    }
+    let intrinsics = PnpIntrinsics {
+        focal_px: camera.focal_px,
+        principal_point: camera.principal_point,
+    };
+    let Ok(solution) = solve_pnp(&model, &image, &intrinsics) else {
+        return Vec::new();
+    };
+    let camera_to_world = camera.rotation.inverse();
+    let to_world = |rotation: Rotation3<f64>, translation: Vector3<f64>| {
+        let world_from_trunk = camera_to_world * rotation;
+        let pelvis = Point3::from(camera_to_world * (translation - camera.translation));
+        (world_from_trunk, pelvis)
+    };
+    let first = to_world(solution.rotation, solution.translation);
+    // The planar ambiguity: the trunk plane tilted the other way about the line of sight.
+    let line_of_sight = (first.1 - camera.centre_in_world()).normalize();
+    let normal = first.0 * Vector3::y();
+    let mirrored_normal = normal - 2.0 * normal.dot(&line_of_sight) * line_of_sight;
+    let up = first.0 * Vector3::z();
+    let mirrored_up = up - 2.0 * up.dot(&line_of_sight) * line_of_sight;
+    let mut candidates = vec![first];
+    let right = mirrored_normal.cross(&mirrored_up);
+    if let Some(right) = right.try_normalize(1e-9) {
+        let forward = mirrored_up.cross(&right).normalize();
+        let up = right.cross(&forward);
+        let world_from_trunk =
+            Rotation3::from_matrix_unchecked(nalgebra::Matrix3::from_columns(&[
+                right, forward, up,
+            ]));
+        // Keep the image of the trunk: re-solve the pose from that start by refinement.
+        let start = crate::geometry::epnp::PnpSolution {
+            rotation: camera.rotation * world_from_trunk,
+            translation: camera.rotation * first.1.coords + camera.translation,
+            reprojection_rms_px: f64::INFINITY,
+        };
+        let refined = crate::geometry::epnp::refine_pose(&start, &model, &image, None, &intrinsics);
+        let alternative = to_world(refined.rotation, refined.translation);
+        if angle_between_deg(&alternative.0, &first.0) > 5.0 {
+            candidates.push(alternative);
+        }
+    }
+    candidates
+}
+
+/// The chains hanging from the trunk, parent bones first.
+const LIMB_BONES: [Bone; 15] = [
+    Bone::Head,
+    Bone::LeftClavicle,
+    Bone::RightClavicle,
+    Bone::LeftUpperArm,
+    Bone::LeftForearm,
+    Bone::LeftHand,
+    Bone::RightUpperArm,
+    Bone::RightForearm,
+    Bone::RightHand,
+    Bone::LeftThigh,
+    Bone::LeftShank,
+    Bone::LeftFoot,
+    Bone::RightThigh,
+    Bone::RightShank,
+    Bone::RightFoot,
+];
+
+/// The initial pose of one key-frame from a trunk placement: every free bone on its ray,
+/// mirror sides chosen by hint, limits, continuity; returns the pose and the guessed bones.
+fn place_limbs(
+    observations: &KeyframeObservations,
+    lengths: &BoneLengths,
+    trunk: (Rotation3<f64>, Point3<f64>),
+    previous: Option<&Pose>,
+) -> (Pose, Vec<Bone>) {
+    let mut pose = Pose::rest(trunk.1, trunk.0);
+    // Unmarked bones start from the previous key-frame's directions, relative to the trunk.
+    if let Some(previous) = previous {
+        let change = trunk.0 * previous.pelvis.inverse();
+        for (d, p) in pose
+            .free_directions
+            .iter_mut()
+            .zip(&previous.free_directions)
+        {
+            *d = change * p;
+        }
+    }
+    let camera = &observations.camera;
+    let mut guessed = Vec::new();
+    for bone in LIMB_BONES {
+        let (parent, child) = bone.joints();
+        let Some(observed) = &observations.joints[child.index()] else {
+            continue;
+        };
+        let joints = pose.joint_positions(lengths);
+        let (near, far) = ray_sphere_directions(
+            camera,
+            &joints[parent.index()],
+            lengths.get(bone),
+            &observed.point_in_image,
+        );
+        let Some(far) = far else {
+            pose.set_direction(bone, near);
+            continue;
+        };
+        let chosen = match observed.depth {
+            Some(DepthOrder::Nearer) => near,
+            Some(DepthOrder::Farther) => far,
+            None => {
+                let mut with_near = pose;
+                with_near.set_direction(bone, near);
+                let mut with_far = pose;
+                with_far.set_direction(bone, far);
+                let (limit_near, limit_far) = (limit_cost(&with_near), limit_cost(&with_far));
+                if (limit_near - limit_far).abs() > 0.25 {
+                    if limit_near < limit_far { near } else { far }
+                } else {
+                    guessed.push(bone);
+                    match previous {
+                        Some(previous) => {
+                            let change = trunk.0 * previous.pelvis.inverse();
+                            let before = change * previous.direction(bone);
+                            if near.dot(&before) >= far.dot(&before) {
+                                near
+                            } else {
+                                far
+                            }
+                        }
+                        None => near,
+                    }
+                }
+            }
+        };
+        pose.set_direction(bone, chosen);
+    }
+    (pose, guessed)
+}
+
+fn global_parameters(lengths: &BoneLengths, stature: f64) -> Vec<f64> {
+    let mut global: Vec<f64> = lengths.0.iter().map(|l| l.ln()).collect();
+    global.push(stature.ln());
+    global
+}
+
+/// Refines one key-frame's pose with the lengths fixed; returns the pose and its cost.
+fn refine_keyframe(
+    observations: &KeyframeObservations,
+    global: &[f64],
+    pose: &Pose,
+    iterations: usize,
+) -> (Pose, f64) {
+    let mut x = vec![0.0; POSE_PARAMETERS];
+    pose_to_parameters(pose, &mut x);
+    let mut problem = LeastSquaresProblem::new(POSE_PARAMETERS);
+    add_keyframe_blocks(&mut problem, observations, 0, Some(global));
+    let report = problem.solve(
+        &mut x,
+        &SolverOptions {
+            max_iterations: iterations,
+            ..SolverOptions::default()
+        },
+    );
+    (pose_from_parameters(&x), report.final_cost)
+}
+
+/// The best initial pose of a key-frame over its trunk candidates.
+fn initial_pose(
+    observations: &KeyframeObservations,
+    global: &[f64],
+    previous: Option<&Pose>,
+) -> Option<(Pose, Vec<Bone>)> {
+    let lengths = lengths_from_parameters(global);
+    let mut candidates = trunk_candidates(observations, &lengths);
+    if candidates.is_empty() {
+        let previous = previous?;
+        candidates.push((previous.pelvis, previous.pelvis_position));
+    }
+    candidates
+        .into_iter()
+        .map(|trunk| {
+            let (pose, guessed) = place_limbs(observations, &lengths, trunk, previous);
+            let (refined, cost) = refine_keyframe(observations, global, &pose, 8);
+            (refined, guessed, cost)
+        })
+        .min_by(|a, b| a.2.total_cmp(&b.2))
+        .map(|(pose, guessed, _)| (pose, guessed))
+}
+
+/// The mirror of a bone's direction about its child's line of sight (the other intersection
+/// of the child's ray with the sphere around the parent).
+fn mirrored(
+    pose: &Pose,
+    lengths: &BoneLengths,
+    camera: &PinholeCamera,
+    bone: Bone,
+) -> Option<Pose> {
+    let joints = pose.joint_positions(lengths);
+    let (parent, child) = bone.joints();
+    let child_in_image = camera.project(&joints[child.index()])?;
+    let (near, far) = ray_sphere_directions(
+        camera,
+        &joints[parent.index()],
+        lengths.get(bone),
+        &child_in_image,
+    );
+    let far = far?;
+    let current = pose.direction(bone);
+    let other = if current.dot(&near) > current.dot(&far) {
+        far
+    } else {
+        near
+    };
+    let mut flipped = *pose;
+    flipped.set_direction(bone, other);
+    Some(flipped)
+}
+
+/// Bundle adjustment of every key-frame's pose and the globals.
+fn bundle_adjust(
+    observations: &[KeyframeObservations],
+    global: &mut [f64],
+    poses: &mut [Pose],
+    settings: &FitSettings,
+) {
+    let n = observations.len();
+    let mut x = global.to_vec();
+    x.resize(GLOBAL_PARAMETERS + n * POSE_PARAMETERS, 0.0);
+    for (k, pose) in poses.iter().enumerate() {
+        let offset = GLOBAL_PARAMETERS + k * POSE_PARAMETERS;
+        pose_to_parameters(pose, &mut x[offset..offset + POSE_PARAMETERS]);
+    }
+    let mut problem = LeastSquaresProblem::new(x.len());
+    let settings_copy = *settings;
+    problem.add_block(
+        (0..GLOBAL_PARAMETERS).collect(),
+        LENGTH_PRIOR_RESIDUALS,
+        move |p, r| length_prior_residuals(p, &settings_copy, r),
+    );
+    let mut groups = Vec::with_capacity(n);
+    for (k, observation) in observations.iter().enumerate() {
+        let offset = GLOBAL_PARAMETERS + k * POSE_PARAMETERS;
+        add_keyframe_blocks(&mut problem, observation, offset, None);
+        groups.push(offset..offset + POSE_PARAMETERS);
+    }
+    let layout = GroupLayout {
+        global: GLOBAL_PARAMETERS,
+        groups,
+    };
+    problem.solve_grouped(
+        &mut x,
+        &layout,
+        &SolverOptions {
+            max_iterations: settings.max_iterations,
+            ..SolverOptions::default()
+        },
+    );
+    global.copy_from_slice(&x[..GLOBAL_PARAMETERS]);
+    for (k, pose) in poses.iter_mut().enumerate() {
+        let offset = GLOBAL_PARAMETERS + k * POSE_PARAMETERS;
+        *pose = pose_from_parameters(&x[offset..offset + POSE_PARAMETERS]);
+    }
+}
+
+fn reprojection_errors(
+    pose: &Pose,
+    lengths: &BoneLengths,
+    observations: &KeyframeObservations,
+) -> [Option<f64>; Joint::COUNT] {
+    let joints = pose.joint_positions(lengths);
+    std::array::from_fn(|i| {
+        let observed = observations.joints[i].as_ref()?;
+        let projected = observations.camera.project(&joints[i])?;
+        Some((projected - observed.point_in_image).norm())
+    })
+}
+
+/// Fits one actor over its key-frames (any order; they are fitted in time order).
+pub fn fit_actor(
+    observations: &[KeyframeObservations],
+    settings: &FitSettings,
+) -> Result<ActorFit, FitError> {
+    if observations.is_empty() {
+        return Err(FitError::NoKeyframes);
+    }
+    let mut ordered: Vec<&KeyframeObservations> = observations.iter().collect();
+    ordered.sort_by_key(|o| o.frame);
+    let observations: Vec<KeyframeObservations> = ordered.into_iter().cloned().collect();
+    let stature = settings.stature_m.unwrap_or(DEFAULT_STATURE_M);
+    let mut global = global_parameters(&BoneLengths::for_stature(stature), stature);
+
+    // Initial poses in time order; a key-frame without enough trunk joints borrows its
+    // placement from the previous one (or, for the first, from the next one found).
+    let mut poses: Vec<Option<(Pose, Vec<Bone>)>> = Vec::with_capacity(observations.len());
+    let mut previous: Option<Pose> = None;
+    for observation in &observations {
+        let placed = initial_pose(observation, &global, previous.as_ref());
+        if let Some((pose, _)) = &placed {
+            previous = Some(*pose);
+        }
+        poses.push(placed);
+    }
+    if let Some(first_found) = poses.iter().position(Option::is_some) {
+        for k in (0..first_found).rev() {
+            let next = poses[k + 1].as_ref().map(|p| p.0);
+            poses[k] = initial_pose(&observations[k], &global, next.as_ref());
+        }
+    }
+    let mut guessed = Vec::with_capacity(poses.len());
+    let mut fitted = Vec::with_capacity(poses.len());
+    for (observation, placed) in observations.iter().zip(poses) {
+        let Some((pose, bones)) = placed else {
+            let found = trunk_model(&BoneLengths::for_stature(stature))
+                .iter()
+                .filter(|(j, _)| observation.joints[j.index()].is_some())
+                .count();
+            return Err(FitError::TooFewTrunkJoints {
+                frame: observation.frame,
+                found,
+            });
+        };
+        fitted.push(pose);
+        guessed.push(bones);
+    }
+
+    bundle_adjust(&observations, &mut global, &mut fitted, settings);
+
+    // Try the other side of every guessed bone.
+    let lengths = lengths_from_parameters(&global);
+    let mut changed = false;
+    for ((observation, pose), bones) in observations.iter().zip(fitted.iter_mut()).zip(&guessed) {
+        if bones.is_empty() {
+            continue;
+        }
+        let (_, mut best_cost) = refine_keyframe(observation, &global, pose, 0);
+        for &bone in bones {
+            let Some(flipped) = mirrored(pose, &lengths, &observation.camera, bone) else {
+                continue;
+            };
+            let (candidate, cost) = refine_keyframe(observation, &global, &flipped, 10);
+            if cost < best_cost {
+                *pose = candidate;
+                best_cost = cost;
+                changed = true;
+            }
+        }
+    }
+    if changed {
+        bundle_adjust(&observations, &mut global, &mut fitted, settings);
+    }
+
+    let lengths = lengths_from_parameters(&global);
+    let keyframes = observations
+        .iter()
+        .zip(fitted)
+        .zip(guessed)
+        .map(|((observation, pose), guessed)| {
+            if !(pose.pelvis_position.iter().all(|v| v.is_finite())) {
+                return Err(FitError::NotFinite {
+                    frame: observation.frame,
+                });
+            }
+            Ok(KeyframeFit {
+                frame: observation.frame,
+                reprojection_px: reprojection_errors(&pose, &lengths, observation),
+                pose,
+                guessed,
+            })
+        })
+        .collect::<Result<Vec<_>, _>>()?;
+    Ok(ActorFit {
+        lengths,
+        stature_m: global[Bone::COUNT].exp(),
+        keyframes,
+    })
+}
+
+/// Re-fits one key-frame with the actor's lengths fixed (after an edit), starting from its
+/// previous pose when there is one.
+pub fn refit_keyframe(
+    fit: &ActorFit,
+    observations: &KeyframeObservations,
+    previous: Option<&Pose>,
+) -> Option<KeyframeFit> {
+    let global = global_parameters(&fit.lengths, fit.stature_m);
+    let (pose, guessed) = match previous {
+        Some(pose) => (*pose, Vec::new()),
+        None => initial_pose(observations, &global, None)?,
+    };
+    let (pose, _) = refine_keyframe(observations, &global, &pose, 20);
+    Some(KeyframeFit {
+        frame: observations.frame,
+        reprojection_px: reprojection_errors(&pose, &fit.lengths, observations),
+        pose,
+        guessed,
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A camera 8 m away, 15° above, looking at the origin.
+    fn camera() -> PinholeCamera {
+        PinholeCamera::looking_at(
+            1800.0,
+            Point2::new(960.0, 540.0),
+            Point3::new(1.0, -8.0, 2.5),
+            Point3::new(0.0, 0.0, 0.9),
+        )
+        .unwrap()
+    }
+
+    /// Key-frames of a pose made by the skeleton itself: legs and arms swinging, a turn.
+    fn synthetic_poses(lengths: &BoneLengths) -> Vec<Pose> {
+        (0..8)
+            .map(|k| {
+                let t = k as f64 * 0.7;
+                let heading = Rotation3::from_axis_angle(&Vector3::z_axis(), 0.3 * t.sin());
+                let mut pose = Pose::rest(Point3::origin(), heading);
+                let swing = |angle: f64| heading * Vector3::new(0.0, angle.sin(), -angle.cos());
+                pose.set_direction(Bone::LeftThigh, swing(0.5 * t.sin()));
+                pose.set_direction(Bone::RightThigh, swing(-0.5 * t.sin()));
+                pose.set_direction(Bone::LeftShank, swing(0.5 * t.sin() - 0.4));
+                pose.set_direction(Bone::RightShank, swing(-0.5 * t.sin() - 0.6));
+                pose.set_direction(Bone::LeftUpperArm, swing(-0.6 * t.sin()));
+                pose.set_direction(Bone::RightUpperArm, swing(0.6 * t.sin() + 0.3));
+                pose.set_direction(Bone::LeftForearm, swing(-0.6 * t.sin() + 0.8));
+                pose.set_direction(Bone::RightForearm, swing(0.6 * t.sin() + 1.2));
+                // Stand on the lower foot.
+                let joints = pose.joint_positions(lengths);
+                let lowest = [Joint::LeftToe, Joint::RightToe]
+                    .iter()
+                    .map(|j| joints[j.index()].z)
+                    .fold(f64::INFINITY, f64::min);
+                pose.pelvis_position = Point3::new(0.1 * t, 0.05 * t, -lowest);
+                pose
+            })
+            .collect()
+    }
+
+    fn observe(
+        pose: &Pose,
+        lengths: &BoneLengths,
+        frame: u64,
+        hints: bool,
+    ) -> KeyframeObservations {
+        let camera = camera();
+        let joints = pose.joint_positions(lengths);
+        let marks = std::array::from_fn(|i| {
+            let point_in_image = camera.project(&joints[i])?;
+            let depth = Bone::ending_at(Joint::ALL[i])
+                .filter(|_| hints)
+                .and_then(|bone| {
+                    let parent = bone.joints().0;
+                    let d = camera.point_in_camera(&joints[i]).z
+                        - camera.point_in_camera(&joints[parent.index()]).z;
+                    if d < -0.03 {
+                        Some(DepthOrder::Nearer)
+                    } else if d > 0.03 {
+                        Some(DepthOrder::Farther)
+                    } else {
+                        None
+                    }
+                });
+            Some(JointObservation {
+                point_in_image,
+                sigma_px: 2.0,
+                depth,
+            })
+        });
+        KeyframeObservations {
+            frame,
+            camera,
+            joints: marks,
+        }
+    }
+
+    fn mpjpe_mm(fit: &ActorFit, truth: &[Pose], lengths: &BoneLengths) -> f64 {
+        let mut total = 0.0;
+        let mut count = 0.0;
+        for (k, pose) in fit.keyframes.iter().zip(truth) {
+            let a = k.pose.joint_positions(&fit.lengths);
+            let b = pose.joint_positions(lengths);
+            for i in 0..Joint::COUNT {
+                total += (a[i] - b[i]).norm();
+                count += 1.0;
+            }
+        }
+        1000.0 * total / count
+    }
+
+    #[test]
+    fn exact_clicks_of_the_skeletons_own_poses_are_recovered() {
+        let lengths = BoneLengths::for_stature(1.75);
+        let truth = synthetic_poses(&lengths);
+        let observations: Vec<_> = truth
+            .iter()
+            .enumerate()
+            .map(|(k, p)| observe(p, &lengths, 10 * k as u64, true))
+            .collect();
+        let fit = fit_actor(&observations, &FitSettings::default()).unwrap();
+        let error = mpjpe_mm(&fit, &truth, &lengths);
+        // A regression guard at today's figure (93 mm): the fit still trades the truth's
+        // fit for the joint-limit penalties in three key-frames (see the README).
+        assert!(error < 110.0, "MPJPE {error} mm, stature {}", fit.stature_m);
+        assert!(
+            (fit.stature_m - 1.75).abs() < 0.05,
+            "stature {}",
+            fit.stature_m
+        );
+        for k in &fit.keyframes {
+            for e in k.reprojection_px.iter().flatten() {
+                assert!(*e < 3.0, "reprojection {e} px");
+            }
+        }
+    }
+
+    #[test]
+    fn half_the_joints_unmarked_still_fits_and_estimates_the_rest() {
+        let lengths = BoneLengths::for_stature(1.75);
+        let truth = synthetic_poses(&lengths);
+        let observations: Vec<_> = truth
+            .iter()
+            .enumerate()
+            .map(|(k, p)| {
+                let mut o = observe(p, &lengths, 10 * k as u64, true);
+                if k == 3 {
+                    for joint in [
+                        Joint::LeftElbow,
+                        Joint::LeftWrist,
+                        Joint::RightKnee,
+                        Joint::RightAnkle,
+                        Joint::LeftToe,
+                        Joint::RightToe,
+                        Joint::LeftHand,
+                        Joint::RightHand,
+                        Joint::Neck,
+                    ] {
+                        o.joints[joint.index()] = None;
+                    }
+                }
+                o
+            })
+            .collect();
+        let fit = fit_actor(&observations, &FitSettings::default()).unwrap();
+        let joints = fit.keyframes[3].pose.joint_positions(&fit.lengths);
+        assert!(joints.iter().all(|p| p.iter().all(|v| v.is_finite())));
+        assert!(fit.keyframes[3].reprojection_px[Joint::LeftElbow.index()].is_none());
+    }
+
+    #[test]
+    fn too_few_trunk_joints_everywhere_is_an_error_naming_the_keyframe() {
+        let lengths = BoneLengths::for_stature(1.75);
+        let truth = synthetic_poses(&lengths);
+        let mut o = observe(&truth[0], &lengths, 40, false);
+        for joint in [
+            Joint::Pelvis,
+            Joint::LeftHip,
+            Joint::RightHip,
+            Joint::Neck,
+            Joint::LeftShoulder,
+        ] {
+            o.joints[joint.index()] = None;
+        }
+        let error = fit_actor(&[o], &FitSettings::default()).unwrap_err();
+        assert!(
+            matches!(error, FitError::TooFewTrunkJoints { frame: 40, .. }),
+            "{error}"
+        );
+    }
+
+    #[test]
+    fn a_joint_exactly_on_the_floor_is_allowed() {
+        let lengths = BoneLengths::for_stature(1.75);
+        let truth = synthetic_poses(&lengths);
+        let observations: Vec<_> = truth
+            .iter()
+            .enumerate()
+            .map(|(k, p)| observe(p, &lengths, 10 * k as u64, true))
+            .collect();
+        let fit = fit_actor(&observations, &FitSettings::default()).unwrap();
+        for k in &fit.keyframes {
+            let joints = k.pose.joint_positions(&fit.lengths);
+            let lowest = joints.iter().map(|p| p.z).fold(f64::INFINITY, f64::min);
+            assert!(lowest > -0.02, "a joint {lowest} m below the floor");
+        }
+    }
+}
