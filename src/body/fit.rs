@@ -14,8 +14,8 @@
 //!    priors (left/right symmetry and proportions of the lengths, the stature), the joint
 //!    limits ([`super::limits`]), the floor (no joint below it, the lowest foot point near it
 //!    — robustly, so that jumps may leave it) and the depth hints.
-//! 4. Each guessed bone is flipped to its mirror and kept flipped if the key-frame's cost
-//!    drops; then a last bundle adjustment.
+//! 4. Each bone is flipped to its mirror and kept flipped if the key-frame's cost drops;
+//!    then a last bundle adjustment.
 
 use nalgebra::{Point2, Point3, Rotation3, Vector3};
 use thiserror::Error;
@@ -694,15 +694,15 @@ pub fn fit_actor(
 
     bundle_adjust(&observations, &mut global, &mut fitted, settings);
 
-    // Try the other side of every guessed bone.
+    // Try the other side of every bone.
     let lengths = lengths_from_parameters(&global);
     let mut changed = false;
-    for ((observation, pose), bones) in observations.iter().zip(fitted.iter_mut()).zip(&guessed) {
-        if bones.is_empty() {
-            continue;
-        }
+    for (observation, pose) in observations.iter().zip(fitted.iter_mut()) {
         let (_, mut best_cost) = refine_keyframe(observation, &global, pose, 0);
-        for &bone in bones {
+        // Every bone, not only the guessed ones: after the bundle adjustment has moved the
+        // lengths, a side chosen by the limits or by continuity can be the wrong one too
+        // (measured: 173 -> 140 mm MPJPE on three CMU takes, at twice the time).
+        for &bone in &LIMB_BONES {
             let Some(flipped) = mirrored(pose, &lengths, &observation.camera, bone) else {
                 continue;
             };
@@ -796,6 +796,8 @@ mod tests {
                 pose.set_direction(Bone::RightUpperArm, swing(0.6 * t.sin() + 0.3));
                 pose.set_direction(Bone::LeftForearm, swing(-0.6 * t.sin() + 0.8));
                 pose.set_direction(Bone::RightForearm, swing(0.6 * t.sin() + 1.2));
+                pose.set_direction(Bone::LeftHand, swing(-0.6 * t.sin() + 1.0));
+                pose.set_direction(Bone::RightHand, swing(0.6 * t.sin() + 1.4));
                 // Stand on the lower foot.
                 let joints = pose.joint_positions(lengths);
                 let lowest = [Joint::LeftToe, Joint::RightToe]
@@ -870,9 +872,10 @@ mod tests {
             .collect();
         let fit = fit_actor(&observations, &FitSettings::default()).unwrap();
         let error = mpjpe_mm(&fit, &truth, &lengths);
-        // A regression guard at today's figure (93 mm): the fit still trades the truth's
-        // fit for the joint-limit penalties in three key-frames (see the README).
-        assert!(error < 110.0, "MPJPE {error} mm, stature {}", fit.stature_m);
+        // A regression guard at today's figure (56 mm): with exact clicks the truth has a
+        // lower cost than what the fit converges to, so the initialization still lands in a
+        // local minimum on some bones (see the README).
+        assert!(error < 70.0, "MPJPE {error} mm, stature {}", fit.stature_m);
         assert!(
             (fit.stature_m - 1.75).abs() < 0.05,
             "stature {}",
