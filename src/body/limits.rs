@@ -22,13 +22,8 @@ pub const LIMIT_RESIDUALS: usize = 20;
 
 /// The amount by which `value` leaves `[low, high]` (degrees), in units of 10°.
 fn outside(value_deg: f64, low: f64, high: f64) -> f64 {
-    if value_deg < low {
-        (low - value_deg) / 10.0
-    } else if value_deg > high {
-        (value_deg - high) / 10.0
-    } else {
-        0.0
-    }
+    super::fit::smooth_hinge((low - value_deg) / 10.0)
+        + super::fit::smooth_hinge((value_deg - high) / 10.0)
 }
 
 fn angle_deg(a: &Vector3<f64>, b: &Vector3<f64>) -> f64 {
