@@ -177,14 +177,15 @@ fn observation_residuals(
     for (i, joint) in joints.iter().enumerate() {
         out[3 * Joint::COUNT + i] = smooth_hinge(-joint.z / 0.01);
     }
-    // The lowest foot point near the floor: a soft minimum, robust (Huber beyond 3σ) so
+    // The lower ankle at its standing height above the floor: a soft minimum, robust (Huber beyond 3σ) so
     // that a jump, which the shared bone lengths place, may leave the floor.
     let ankle_height = ANKLE_HEIGHT_FRACTION * stature;
+    // Ankles only: a toe's depth is ill-conditioned when the foot points at the camera, and
+    // pulling it down to the floor along its ray stretched the feet (measured on the lab
+    // clip: 422 -> 232 mm MPJPE); the toes are still kept above the floor.
     let heights = [
         joints[Joint::LeftAnkle.index()].z - ankle_height,
         joints[Joint::RightAnkle.index()].z - ankle_height,
-        joints[Joint::LeftToe.index()].z,
-        joints[Joint::RightToe.index()].z,
     ];
     let temperature = 0.002;
     let low = heights.iter().copied().fold(f64::INFINITY, f64::min);
@@ -967,6 +968,74 @@ mod tests {
             matches!(error, FitError::TooFewTrunkJoints { frame: 40, .. }),
             "{error}"
         );
+    }
+
+    #[test]
+    fn a_bent_knee_without_a_hint_lands_on_the_plausible_side() {
+        // The knees bend a lot (backwards); no depth hints at all. The mirror of a bent knee
+        // bends it forwards, which the joint limits rule out.
+        let lengths = BoneLengths::for_stature(1.75);
+        let mut truth = synthetic_poses(&lengths);
+        for pose in &mut truth {
+            let heading = pose.pelvis;
+            let back = heading * Vector3::new(0.0, -0.8, -0.6).normalize();
+            pose.set_direction(Bone::LeftShank, back);
+            pose.set_direction(Bone::RightShank, back);
+        }
+        let observations: Vec<_> = truth
+            .iter()
+            .enumerate()
+            .map(|(k, p)| observe(p, &lengths, 10 * k as u64, false))
+            .collect();
+        let fit = fit_actor(&observations, &FitSettings::default()).unwrap();
+        // Plausible: no knee bends forwards of its thigh beyond the limit (the mirror of a
+        // strongly bent knee would, by ~50°). Which of the plausible leg configurations is
+        // chosen without hints is not asserted: thigh and shank mirrored together can also
+        // be plausible.
+        for k in &fit.keyframes {
+            for (thigh, shank) in [
+                (Bone::LeftThigh, Bone::LeftShank),
+                (Bone::RightThigh, Bone::RightShank),
+            ] {
+                let thigh_in_pelvis = k.pose.pelvis.inverse() * k.pose.direction(thigh);
+                let frame =
+                    k.pose.pelvis * crate::body::limits::swing(&-Vector3::z(), &thigh_in_pelvis);
+                let shank_in_thigh = frame.inverse() * k.pose.direction(shank);
+                let forward_deg = shank_in_thigh.y.clamp(-1.0, 1.0).asin().to_degrees();
+                assert!(
+                    forward_deg < 15.0,
+                    "key-frame {}: {shank:?} bends {forward_deg:.0}° forwards",
+                    k.frame
+                );
+            }
+        }
+    }
+
+    #[test]
+    fn a_fully_stretched_arm_is_fitted_without_a_swivel() {
+        // Elbow angle 180°: the swivel of the elbow about the shoulder–wrist axis is undefined.
+        let lengths = BoneLengths::for_stature(1.75);
+        let mut truth = synthetic_poses(&lengths);
+        for pose in &mut truth {
+            let out = pose.pelvis * Vector3::new(1.0, 0.3, 0.0).normalize();
+            pose.set_direction(Bone::RightUpperArm, out);
+            pose.set_direction(Bone::RightForearm, out);
+            pose.set_direction(Bone::RightHand, out);
+        }
+        let observations: Vec<_> = truth
+            .iter()
+            .enumerate()
+            .map(|(k, p)| observe(p, &lengths, 10 * k as u64, true))
+            .collect();
+        let fit = fit_actor(&observations, &FitSettings::default()).unwrap();
+        for (k, pose) in fit.keyframes.iter().zip(&truth) {
+            let fitted = k.pose.joint_positions(&fit.lengths);
+            let expected = pose.joint_positions(&lengths);
+            assert!(fitted.iter().all(|p| p.iter().all(|v| v.is_finite())));
+            let wrist =
+                (fitted[Joint::RightWrist.index()] - expected[Joint::RightWrist.index()]).norm();
+            assert!(wrist < 0.25, "key-frame {}: wrist {wrist} m off", k.frame);
+        }
     }
 
     #[test]
