@@ -733,6 +733,12 @@ pub fn fit_actor(
             let Some(flipped) = mirrored(pose, &lengths, &observation.camera, bone) else {
                 continue;
             };
+            // A mirror within 15° of the current side is the same basin: the bundle
+            // adjustment already settled it, and refining it again only costs time.
+            let (a, b) = (pose.direction(bone), flipped.direction(bone));
+            if a.cross(&b).norm().atan2(a.dot(&b)) < 15f64.to_radians() {
+                continue;
+            }
             let (candidate, cost) = refine_keyframe(observation, &global, &flipped, 10);
             if cost < best_cost {
                 *pose = candidate;

@@ -222,23 +222,13 @@ impl<'a> LeastSquaresProblem<'a> {
         let mut scratch = Scratch::default();
         for block in &self.blocks {
             Self::block_jacobian(block, x, &mut scratch);
-            let m = block.residual_count;
+            let (block_jtj, block_jtr) = scratch.products(block);
             let k = block.parameters.len();
-            let (jacobian, residuals) = (&scratch.jacobian, &scratch.residuals);
             for a in 0..k {
                 let pa = block.parameters[a];
-                let mut g = 0.0;
-                for i in 0..m {
-                    g += jacobian[i * k + a] * residuals[i];
-                }
-                jtr[pa] += g;
+                jtr[pa] += block_jtr[a];
                 for b in 0..k {
-                    let pb = block.parameters[b];
-                    let mut s = 0.0;
-                    for i in 0..m {
-                        s += jacobian[i * k + a] * jacobian[i * k + b];
-                    }
-                    jtj[(pa, pb)] += s;
+                    jtj[(pa, block.parameters[b])] += block_jtj[(a, b)];
                 }
             }
         }
@@ -386,30 +376,21 @@ impl<'a> LeastSquaresProblem<'a> {
         let mut scratch = Scratch::default();
         for (block, group) in self.blocks.iter().zip(block_groups) {
             Self::block_jacobian(block, x, &mut scratch);
-            let m = block.residual_count;
+            let (block_jtj, block_jtr) = scratch.products(block);
             let k = block.parameters.len();
-            let (jacobian, residuals) = (&scratch.jacobian, &scratch.residuals);
             let offset = group.map_or(0, |i| layout.groups[i].start);
             for a in 0..k {
                 let pa = block.parameters[a];
-                let mut gradient = 0.0;
-                for i in 0..m {
-                    gradient += jacobian[i * k + a] * residuals[i];
-                }
                 let a_global = pa < g;
                 if a_global {
-                    system.b_global[pa] += gradient;
+                    system.b_global[pa] += block_jtr[a];
                 } else if let Some(i) = group {
-                    system.b_groups[*i][pa - offset] += gradient;
+                    system.b_groups[*i][pa - offset] += block_jtr[a];
                 }
                 for b in 0..k {
                     let pb = block.parameters[b];
-                    let mut s = 0.0;
-                    for i in 0..m {
-                        s += jacobian[i * k + a] * jacobian[i * k + b];
-                    }
-                    let b_global = pb < g;
-                    match (a_global, b_global, group) {
+                    let s = block_jtj[(a, b)];
+                    match (a_global, pb < g, group) {
                         (true, true, _) => system.u[(pa, pb)] += s,
                         (true, false, Some(i)) => system.w[*i][(pa, pb - offset)] += s,
                         (false, false, Some(i)) => {
@@ -440,6 +421,19 @@ struct Scratch {
     plus: Vec<f64>,
     minus: Vec<f64>,
     jacobian: Vec<f64>,
+}
+
+impl Scratch {
+    /// JᵀJ and Jᵀr of the block whose Jacobian and residuals were just computed (a matrix
+    /// product, so that nalgebra's blocked multiplication does the work).
+    fn products(&self, block: &ResidualBlock<'_>) -> (DMatrix<f64>, DVector<f64>) {
+        let m = block.residual_count;
+        let k = block.parameters.len();
+        let jacobian = DMatrix::from_row_slice(m, k, &self.jacobian);
+        let residuals = DVector::from_column_slice(&self.residuals);
+        let jt = jacobian.transpose();
+        (&jt * &jacobian, jt * residuals)
+    }
 }
 
 /// The normal equations [U W; Wᵀ V] of a grouped problem and the gradient b = Jᵀr.
