@@ -77,6 +77,8 @@ pub enum EvalError {
     NoCamera,
     #[error("solving failed: {0}")]
     Solve(String),
+    #[error("the pixel noise must be a finite number ≥ 0, got {0}")]
+    BadNoise(f64),
 }
 
 /// The figures of one run.

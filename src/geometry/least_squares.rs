@@ -108,53 +108,65 @@ impl<'a> LeastSquaresProblem<'a> {
     /// Minimizes the cost from `x`, in place.
     pub fn solve(&self, x: &mut [f64], options: &SolverOptions) -> SolverReport {
         let n = self.parameter_count;
+        self.levenberg_marquardt(x, options, |x| {
+            let mut system = DenseSystem {
+                jtj: DMatrix::zeros(n, n),
+                jtr: DVector::zeros(n),
+            };
+            self.normal_equations(x, &mut system.jtj, &mut system.jtr);
+            system
+        })
+    }
+
+    /// The Levenberg–Marquardt iteration shared by the dense and the grouped solvers:
+    /// `linearize` gives the normal equations at a point, which know how to take a damped
+    /// step and predict its decrease.
+    fn levenberg_marquardt<S: NormalSystem>(
+        &self,
+        x: &mut [f64],
+        options: &SolverOptions,
+        linearize: impl Fn(&[f64]) -> S,
+    ) -> SolverReport {
         let initial_cost = self.cost(x);
         let mut cost = initial_cost;
         let mut lambda = 1e-3;
         let mut nu = 2.0;
         let mut iterations = 0;
-        if !cost.is_finite() || n == 0 {
-            return SolverReport {
-                iterations,
-                initial_cost,
-                final_cost: cost,
-            };
+        let report = |iterations, cost| SolverReport {
+            iterations,
+            initial_cost,
+            final_cost: cost,
+        };
+        if !cost.is_finite() || self.parameter_count == 0 {
+            return report(iterations, cost);
         }
-        let mut jtj = DMatrix::<f64>::zeros(n, n);
-        let mut jtr = DVector::<f64>::zeros(n);
         let mut candidate = x.to_vec();
         while iterations < options.max_iterations {
             iterations += 1;
-            self.normal_equations(x, &mut jtj, &mut jtr);
-            if jtr.amax() < 1e-300 {
+            let system = linearize(x);
+            if system.gradient_max() < 1e-300 {
                 break;
             }
             let mut improved = false;
             for _attempt in 0..30 {
-                let mut damped = jtj.clone();
-                for i in 0..n {
-                    let d = jtj[(i, i)].max(1e-12);
-                    damped[(i, i)] += lambda * d;
-                }
-                let Some(cholesky) = damped.cholesky() else {
+                let Some(step) = system.damped_step(lambda) else {
                     lambda *= nu;
                     nu *= 2.0;
                     continue;
                 };
-                let step = cholesky.solve(&(-&jtr));
-                for i in 0..n {
+                for i in 0..x.len() {
                     candidate[i] = x[i] + step[i];
                 }
                 let new_cost = self.cost(&candidate);
-                // Predicted decrease of the linear model, for the gain ratio.
-                let predicted = step.dot(&(-&jtr)) * 2.0 - step.dot(&(&jtj * &step));
+                // The gain ratio of the actual to the predicted decrease (Nielsen's update).
+                let predicted = system.predicted_decrease(&step);
                 let gain = if predicted > 0.0 {
                     (cost - new_cost) / predicted
                 } else {
                     -1.0
                 };
                 if new_cost < cost && gain > 0.0 {
-                    let step_norm = step.norm();
+                    let step_norm = step.iter().map(|v| v * v).sum::<f64>().sqrt();
                     let x_norm = x.iter().map(|v| v * v).sum::<f64>().sqrt();
                     x.copy_from_slice(&candidate);
                     let relative_decrease = (cost - new_cost) / cost.max(1e-300);
@@ -165,11 +177,7 @@ impl<'a> LeastSquaresProblem<'a> {
                     if relative_decrease < options.cost_tolerance
                         || step_norm < options.step_tolerance * (x_norm + options.step_tolerance)
                     {
-                        return SolverReport {
-                            iterations,
-                            initial_cost,
-                            final_cost: cost,
-                        };
+                        return report(iterations, cost);
                     }
                     break;
                 }
@@ -180,11 +188,7 @@ impl<'a> LeastSquaresProblem<'a> {
                 break;
             }
         }
-        SolverReport {
-            iterations,
-            initial_cost,
-            final_cost: cost,
-        }
+        report(iterations, cost)
     }
 
     /// Residuals and Jacobian (row-major, residuals × parameters) of one block at `x`, by
@@ -249,74 +253,9 @@ impl<'a> LeastSquaresProblem<'a> {
             // A block that spans two groups: fall back to the dense solver.
             return self.solve(x, options);
         };
-        let initial_cost = self.cost(x);
-        let mut cost = initial_cost;
-        let mut lambda = 1e-3;
-        let mut nu = 2.0;
-        let mut iterations = 0;
-        if !cost.is_finite() || self.parameter_count == 0 {
-            return SolverReport {
-                iterations,
-                initial_cost,
-                final_cost: cost,
-            };
-        }
-        let mut candidate = x.to_vec();
-        while iterations < options.max_iterations {
-            iterations += 1;
-            let system = self.grouped_normal_equations(x, layout, &block_groups);
-            if system.gradient_max() < 1e-300 {
-                break;
-            }
-            let mut improved = false;
-            for _attempt in 0..30 {
-                let Some(step) = system.damped_step(lambda) else {
-                    lambda *= nu;
-                    nu *= 2.0;
-                    continue;
-                };
-                for i in 0..x.len() {
-                    candidate[i] = x[i] + step[i];
-                }
-                let new_cost = self.cost(&candidate);
-                let predicted = system.predicted_decrease(&step);
-                let gain = if predicted > 0.0 {
-                    (cost - new_cost) / predicted
-                } else {
-                    -1.0
-                };
-                if new_cost < cost && gain > 0.0 {
-                    let step_norm = step.iter().map(|v| v * v).sum::<f64>().sqrt();
-                    let x_norm = x.iter().map(|v| v * v).sum::<f64>().sqrt();
-                    x.copy_from_slice(&candidate);
-                    let relative_decrease = (cost - new_cost) / cost.max(1e-300);
-                    cost = new_cost;
-                    lambda *= (1.0_f64 / 3.0).max(1.0 - (2.0 * gain - 1.0).powi(3));
-                    nu = 2.0;
-                    improved = true;
-                    if relative_decrease < options.cost_tolerance
-                        || step_norm < options.step_tolerance * (x_norm + options.step_tolerance)
-                    {
-                        return SolverReport {
-                            iterations,
-                            initial_cost,
-                            final_cost: cost,
-                        };
-                    }
-                    break;
-                }
-                lambda *= nu;
-                nu *= 2.0;
-            }
-            if !improved {
-                break;
-            }
-        }
-        SolverReport {
-            iterations,
-            initial_cost,
-            final_cost: cost,
-        }
+        self.levenberg_marquardt(x, options, |x| {
+            self.grouped_normal_equations(x, layout, &block_groups)
+        })
     }
 
     /// The group each block reads (None: globals only), or None if a block reads two groups.
@@ -436,6 +375,42 @@ impl Scratch {
     }
 }
 
+/// Normal equations at a point: what one Levenberg–Marquardt step needs.
+trait NormalSystem {
+    /// The largest |Jᵀr|.
+    fn gradient_max(&self) -> f64;
+    /// The step for damping `lambda` (Marquardt's diagonal scaling), if the system solves.
+    fn damped_step(&self, lambda: f64) -> Option<Vec<f64>>;
+    /// 2·δᵀ(−Jᵀr) − δᵀ·JᵀJ·δ: the decrease of the cost that the linear model predicts.
+    fn predicted_decrease(&self, step: &[f64]) -> f64;
+}
+
+/// Dense JᵀJ and Jᵀr.
+struct DenseSystem {
+    jtj: DMatrix<f64>,
+    jtr: DVector<f64>,
+}
+
+impl NormalSystem for DenseSystem {
+    fn gradient_max(&self) -> f64 {
+        self.jtr.amax()
+    }
+
+    fn damped_step(&self, lambda: f64) -> Option<Vec<f64>> {
+        let mut damped = self.jtj.clone();
+        for i in 0..damped.nrows() {
+            damped[(i, i)] += lambda * self.jtj[(i, i)].max(1e-12);
+        }
+        let step = damped.cholesky()?.solve(&(-&self.jtr));
+        Some(step.iter().copied().collect())
+    }
+
+    fn predicted_decrease(&self, step: &[f64]) -> f64 {
+        let step = DVector::from_column_slice(step);
+        2.0 * step.dot(&(-&self.jtr)) - step.dot(&(&self.jtj * &step))
+    }
+}
+
 /// The normal equations [U W; Wᵀ V] of a grouped problem and the gradient b = Jᵀr.
 struct GroupedSystem {
     global: usize,
@@ -447,7 +422,7 @@ struct GroupedSystem {
     b_groups: Vec<DVector<f64>>,
 }
 
-impl GroupedSystem {
+impl NormalSystem for GroupedSystem {
     fn gradient_max(&self) -> f64 {
         self.b_groups
             .iter()
