@@ -107,6 +107,11 @@ pub fn evaluate_bvh(
     motion: &BvhMotion,
     settings: &BodyEvalSettings,
 ) -> Result<BodyEvalReport, EvalError> {
+    for noise in [settings.joint_noise_px, settings.corner_noise_px] {
+        if !(noise.is_finite() && noise >= 0.0) {
+            return Err(EvalError::BadNoise(noise));
+        }
+    }
     let mapping = SkeletonMapping::detect(motion).map_err(|e| EvalError::Mapping(e.to_string()))?;
     let mut rng = SmallRng::seed_from_u64(settings.seed);
     // Resample to the experiment's frame rate, skipping the T-pose line of CMU files.
@@ -179,10 +184,10 @@ pub fn evaluate_bvh(
     .ok_or(EvalError::NoCamera)?;
 
     // The project a user would have made.
-    let joint_noise =
-        Normal::new(0.0, settings.joint_noise_px.max(1e-12)).map_err(|_| EvalError::TooShort)?;
-    let corner_noise =
-        Normal::new(0.0, settings.corner_noise_px.max(1e-12)).map_err(|_| EvalError::TooShort)?;
+    let joint_noise = Normal::new(0.0, settings.joint_noise_px.max(1e-12))
+        .map_err(|_| EvalError::BadNoise(settings.joint_noise_px))?;
+    let corner_noise = Normal::new(0.0, settings.corner_noise_px.max(1e-12))
+        .map_err(|_| EvalError::BadNoise(settings.corner_noise_px))?;
     let mut project = Project::new_for_clip(
         IMAGE_WIDTH as u32,
         IMAGE_HEIGHT as u32,
