@@ -134,6 +134,16 @@ fn solve(args: &SolveArgs) -> Result<()> {
     let clip = project.clip()?;
     let solution =
         solve_project(&project, &clip).with_context(|| format!("{}", args.project.display()))?;
+    if args.joints.is_none() {
+        // Outputs that do not need the actors still succeed; say which actors were skipped.
+        for failure in &solution.actor_failures {
+            let message = format!("{:#}", anyhow::Error::new(failure.clone())).replace('\n', " ");
+            eprintln!(
+                "mocap-annotator: warning: {}: {message}",
+                args.project.display()
+            );
+        }
+    }
     if let Some(path) = &args.joints {
         let actors = solution
             .all_actors()
