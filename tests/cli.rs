@@ -1119,3 +1119,47 @@ fn the_demo_writes_a_joints_row_for_every_frame_and_joint() {
     assert_eq!(keyframe_rows, 10 * 19);
     assert!(rows.iter().any(|r| r[6] == "keyframe" && !r[7].is_empty()));
 }
+
+/// An actor with too few joints does not stop the cameras: `solve --cameras` succeeds and
+/// warns, naming the actor and the key-frame; `--joints` needs every actor and fails.
+#[test]
+fn an_actor_being_annotated_warns_for_cameras_and_fails_for_joints() {
+    let scratch = tempfile::TempDir::new().unwrap();
+    let project = scratch.path().join("p.mocap.json");
+    fs::write(
+        &project,
+        r#"{"format":"mocap-annotator-project","version":1,
+        "video":{"path":null,"width":1920,"height":1080,"fps":25,"frame_count":10},
+        "camera":{"motion":"static"},"references":[{"id":"r","width_m":4,"length_m":3}],
+        "actors":[{"id":"p1"}],
+        "keyframes":[{"frame":0,"floor":[{"reference":"r","corners_px":[[700,880],[1410,905],[1320,655],[812,640]]}],
+        "actors":{"p1":{"joints":{"head":{"px":[1012,310]}}}}}]}"#,
+    )
+    .unwrap();
+    let run = |option: &str, file: &str| {
+        Command::new(env!("CARGO_BIN_EXE_mocap-annotator"))
+            .arg("solve")
+            .arg(&project)
+            .arg(option)
+            .arg(scratch.path().join(file))
+            .output()
+            .unwrap()
+    };
+    let cameras = run("--cameras", "c.json");
+    let stderr = String::from_utf8_lossy(&cameras.stderr);
+    assert!(cameras.status.success(), "{stderr}");
+    assert_eq!(stderr.lines().count(), 1, "{stderr}");
+    assert!(
+        stderr.contains("warning") && stderr.contains("actor p1") && stderr.contains("key-frame 0"),
+        "{stderr}"
+    );
+    assert!(scratch.path().join("c.json").exists());
+    let joints = run("--joints", "j.csv");
+    let stderr = String::from_utf8_lossy(&joints.stderr);
+    assert_eq!(joints.status.code(), Some(1), "{stderr}");
+    assert!(
+        stderr.contains("actor p1") && !stderr.contains("panicked"),
+        "{stderr}"
+    );
+    assert!(!scratch.path().join("j.csv").exists());
+}
