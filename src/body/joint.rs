@@ -54,6 +54,25 @@ impl Joint {
         Joint::RightHand,
     ];
 
+    /// The 14 posing features (the joints that are not optional markers), in [`Joint::ALL`]
+    /// order.
+    pub const POSING_FEATURES: [Joint; 14] = [
+        Joint::Pelvis,
+        Joint::LeftHip,
+        Joint::RightHip,
+        Joint::LeftKnee,
+        Joint::RightKnee,
+        Joint::LeftAnkle,
+        Joint::RightAnkle,
+        Joint::LeftShoulder,
+        Joint::RightShoulder,
+        Joint::LeftElbow,
+        Joint::RightElbow,
+        Joint::LeftWrist,
+        Joint::RightWrist,
+        Joint::Head,
+    ];
+
     /// Number of joints in [`Joint::ALL`].
     pub const COUNT: usize = 19;
 
@@ -148,7 +167,12 @@ mod tests {
             assert_eq!(joint.index(), index);
         }
         assert_eq!(Joint::from_name("left_elbw"), None);
-        assert_eq!(Joint::ALL.iter().filter(|j| !j.is_optional()).count(), 14);
+        let posing: Vec<Joint> = Joint::ALL
+            .iter()
+            .copied()
+            .filter(|j| !j.is_optional())
+            .collect();
+        assert_eq!(posing, Joint::POSING_FEATURES);
     }
 
     #[test]

@@ -69,16 +69,10 @@ pub fn limit_residuals(pose: &Pose, out: &mut [f64]) {
     let head = chest_inverse * pose.direction(Bone::Head);
     push(outside(angle_deg(&head, &Vector3::z()), 0.0, 70.0), out);
 
-    for (side, upper, fore, hand) in [
-        (-1.0, Bone::LeftUpperArm, Bone::LeftForearm, Bone::LeftHand),
-        (
-            1.0,
-            Bone::RightUpperArm,
-            Bone::RightForearm,
-            Bone::RightHand,
-        ),
+    for (upper, fore, hand) in [
+        (Bone::LeftUpperArm, Bone::LeftForearm, Bone::LeftHand),
+        (Bone::RightUpperArm, Bone::RightForearm, Bone::RightHand),
     ] {
-        let _ = side;
         // Shoulder: not more than 60° behind the frontal plane.
         let arm = chest_inverse * pose.direction(upper);
         let behind = (-arm.y).clamp(-1.0, 1.0).asin().to_degrees();

@@ -448,27 +448,16 @@ struct Errors {
     horizontal: BTreeMap<&'static str, Vec<f64>>,
 }
 
-const POSING_FEATURES: [Joint; 14] = [
-    Joint::Pelvis,
-    Joint::LeftHip,
-    Joint::RightHip,
-    Joint::LeftKnee,
-    Joint::RightKnee,
-    Joint::LeftAnkle,
-    Joint::RightAnkle,
-    Joint::LeftShoulder,
-    Joint::RightShoulder,
-    Joint::LeftElbow,
-    Joint::RightElbow,
-    Joint::LeftWrist,
-    Joint::RightWrist,
-    Joint::Head,
-];
-
 impl Errors {
     fn add(&mut self, fitted: &[Point3<f64>; Joint::COUNT], truth: &[Point3<f64>; Joint::COUNT]) {
-        let f: Vec<Point3<f64>> = POSING_FEATURES.iter().map(|j| fitted[j.index()]).collect();
-        let t: Vec<Point3<f64>> = POSING_FEATURES.iter().map(|j| truth[j.index()]).collect();
+        let f: Vec<Point3<f64>> = Joint::POSING_FEATURES
+            .iter()
+            .map(|j| fitted[j.index()])
+            .collect();
+        let t: Vec<Point3<f64>> = Joint::POSING_FEATURES
+            .iter()
+            .map(|j| truth[j.index()])
+            .collect();
         let root_f = fitted[Joint::Pelvis.index()];
         let root_t = truth[Joint::Pelvis.index()];
         let aligned = procrustes(&f, &t);

@@ -9,12 +9,13 @@
 //! project of this format version or an older one: a newer project (which this program would
 //! lose fields of) or a file that is not a project at all is left alone.
 
-use std::fs::{self, File, OpenOptions};
-use std::io::{self, Write as _};
-use std::path::{Path, PathBuf};
-use std::sync::atomic::{AtomicU64, Ordering};
-
 use serde_json::Value;
+
+use std::fs;
+use std::io;
+use std::path::{Path, PathBuf};
+
+use crate::atomic_write::write_atomically;
 
 use super::error::ProjectError;
 use super::load::{Header, read_header};
@@ -109,78 +110,6 @@ fn check_overwritable(target: &Path) -> Result<Option<fs::Permissions>, ProjectE
         ))),
         Header::NotAProject(reason) => Err(not_a_project(&reason)),
         Header::BadVersion(reason) => Err(not_a_project(&format!("version: {reason}"))),
-    }
-}
-
-/// Writes `bytes` to a new temporary file beside `target`, flushes it, renames it over
-/// `target` and flushes the folder. On failure the temporary file is removed and the step
-/// that failed is returned with its error.
-fn write_atomically(
-    target: &Path,
-    bytes: &[u8],
-    permissions: Option<fs::Permissions>,
-) -> Result<(), (&'static str, io::Error)> {
-    let folder = match target.parent() {
-        Some(parent) if !parent.as_os_str().is_empty() => parent.to_path_buf(),
-        _ => PathBuf::from("."),
-    };
-    let (temporary_path, mut temporary) = create_temporary_beside(target, &folder)
-        .map_err(|error| ("cannot create a temporary file in its folder", error))?;
-    let written = (|| {
-        temporary
-            .write_all(bytes)
-            .map_err(|error| ("cannot write the temporary file", error))?;
-        if let Some(permissions) = permissions {
-            temporary.set_permissions(permissions).map_err(|error| {
-                (
-                    "cannot give the temporary file the old file's permissions",
-                    error,
-                )
-            })?;
-        }
-        temporary
-            .sync_all()
-            .map_err(|error| ("cannot flush the temporary file to disk", error))?;
-        drop(temporary);
-        fs::rename(&temporary_path, target).map_err(|error| {
-            (
-                "cannot rename the temporary file over the project file",
-                error,
-            )
-        })
-    })();
-    if written.is_err() {
-        let _ = fs::remove_file(&temporary_path);
-        return written;
-    }
-    sync_folder(&folder).map_err(|error| ("cannot flush the folder to disk", error))
-}
-
-/// Creates a new file named `.<target name>.<process>-<n>.tmp` in `folder`.
-fn create_temporary_beside(target: &Path, folder: &Path) -> io::Result<(PathBuf, File)> {
-    static SAVES: AtomicU64 = AtomicU64::new(0);
-    let name = target
-        .file_name()
-        .map(|name| name.to_string_lossy().into_owned())
-        .unwrap_or_else(|| "project".to_owned());
-    loop {
-        let attempt = SAVES.fetch_add(1, Ordering::Relaxed);
-        let path = folder.join(format!(".{name}.{}-{attempt}.tmp", std::process::id()));
-        match OpenOptions::new().write(true).create_new(true).open(&path) {
-            Ok(file) => return Ok((path, file)),
-            Err(error) if error.kind() == io::ErrorKind::AlreadyExists => continue,
-            Err(error) => return Err(error),
-        }
-    }
-}
-
-/// Flushes a folder's entries (the rename) to disk. Only Unix can open a folder for that;
-/// elsewhere the rename is left to the file system.
-fn sync_folder(folder: &Path) -> io::Result<()> {
-    if cfg!(unix) {
-        File::open(folder)?.sync_all()
-    } else {
-        Ok(())
     }
 }
 
