@@ -20,7 +20,8 @@ use ffmpeg::util::format::Pixel;
 use ffmpeg::{Rational, format, frame, media};
 use ffmpeg_next as ffmpeg;
 
-use super::{RgbaFrame, VideoError, VideoInfo};
+use super::{RgbaFrame, VideoError, VideoInfo, rotate_ccw};
+use crate::motion::tracking::GrayImage;
 
 /// How many frames past the one decoded last a request may be and still be decoded onwards
 /// rather than by seeking.
@@ -44,6 +45,7 @@ pub struct VideoDecoder {
     time_base: Rational,
     decoder: ffmpeg::decoder::Video,
     scaler: Option<(scaling::Context, Pixel, u32, u32)>,
+    gray_scaler: Option<(scaling::Context, Pixel, u32, u32)>,
     /// Timestamp of every frame, in presentation order.
     frame_pts: Vec<i64>,
     /// Timestamps of the key packets, sorted.
@@ -216,6 +218,7 @@ impl VideoDecoder {
             time_base,
             decoder,
             scaler: None,
+            gray_scaler: None,
             frame_pts,
             key_pts,
             last_decoded: None,
@@ -272,22 +275,29 @@ impl VideoDecoder {
         Ok(())
     }
 
-    fn convert_to_rgba(&mut self, decoded: &frame::Video) -> Result<RgbaFrame, ffmpeg::Error> {
+    /// `decoded` converted to `target` (RGBA or GRAY8) by a cached scaler: width, height and
+    /// rows without padding, before rotation.
+    fn convert(
+        scaler: &mut Option<(scaling::Context, Pixel, u32, u32)>,
+        decoded: &frame::Video,
+        target: Pixel,
+        bytes_per_pixel: usize,
+    ) -> Result<(u32, u32, Vec<u8>), ffmpeg::Error> {
         let (format, w, h) = (decoded.format(), decoded.width(), decoded.height());
         let rebuild =
-            !matches!(&self.scaler, Some((_, f, sw, sh)) if *f == format && *sw == w && *sh == h);
+            !matches!(&*scaler, Some((_, f, sw, sh)) if *f == format && *sw == w && *sh == h);
         if rebuild {
             let context =
-                scaling::Context::get(format, w, h, Pixel::RGBA, w, h, scaling::Flags::BILINEAR)?;
-            self.scaler = Some((context, format, w, h));
+                scaling::Context::get(format, w, h, target, w, h, scaling::Flags::BILINEAR)?;
+            *scaler = Some((context, format, w, h));
         }
-        let mut rgba = frame::Video::empty();
-        if let Some((scaler, ..)) = &mut self.scaler {
-            scaler.run(decoded, &mut rgba)?;
+        let mut converted = frame::Video::empty();
+        if let Some((context, ..)) = scaler {
+            context.run(decoded, &mut converted)?;
         }
-        let stride = rgba.stride(0);
-        let row = 4 * w as usize;
-        let data = rgba.data(0);
+        let stride = converted.stride(0);
+        let row = bytes_per_pixel * w as usize;
+        let data = converted.data(0);
         let mut pixels = Vec::with_capacity(row * h as usize);
         for y in 0..h as usize {
             let start = y * stride;
@@ -296,12 +306,40 @@ impl VideoDecoder {
             }
             pixels.extend_from_slice(&data[start..start + row]);
         }
+        Ok((w, h, pixels))
+    }
+
+    fn convert_to_rgba(&mut self, decoded: &frame::Video) -> Result<RgbaFrame, ffmpeg::Error> {
+        let (width, height, pixels) = Self::convert(&mut self.scaler, decoded, Pixel::RGBA, 4)?;
         Ok(RgbaFrame {
-            width: w,
-            height: h,
+            width,
+            height,
             pixels,
         }
         .rotated_ccw(self.info.rotation_ccw_deg))
+    }
+
+    /// Decodes frame `index`'s luminance, upright (for tracking).
+    pub fn gray_frame(&mut self, index: u64) -> Result<GrayImage, VideoError> {
+        let result = self.decode_native(index).and_then(|decoded| {
+            Self::convert(&mut self.gray_scaler, &decoded, Pixel::GRAY8, 1)
+                .map_err(|e| self.decode_error(index, format!("cannot convert: {e}")))
+        });
+        match result {
+            Ok((w, h, pixels)) => {
+                let (width, height, pixels) =
+                    rotate_ccw(w, h, 1, pixels, self.info.rotation_ccw_deg);
+                Ok(GrayImage {
+                    width,
+                    height,
+                    pixels,
+                })
+            }
+            Err(e) => {
+                self.last_decoded = None;
+                Err(e)
+            }
+        }
     }
 
     /// Decodes frame `index`; the frame also goes to `also`, for the cache.
@@ -310,7 +348,14 @@ impl VideoDecoder {
         index: u64,
         also: &mut dyn FnMut(u64, Arc<RgbaFrame>),
     ) -> Result<Arc<RgbaFrame>, VideoError> {
-        let result = self.decode_frame(index, also);
+        let result = self.decode_native(index).and_then(|decoded| {
+            let rgba = Arc::new(
+                self.convert_to_rgba(&decoded)
+                    .map_err(|e| self.decode_error(index, format!("cannot convert: {e}")))?,
+            );
+            also(index, Arc::clone(&rgba));
+            Ok(rgba)
+        });
         if result.is_err() {
             // The decoder's position is unknown after a failure: seek next time.
             self.last_decoded = None;
@@ -318,11 +363,8 @@ impl VideoDecoder {
         result
     }
 
-    fn decode_frame(
-        &mut self,
-        index: u64,
-        also: &mut dyn FnMut(u64, Arc<RgbaFrame>),
-    ) -> Result<Arc<RgbaFrame>, VideoError> {
+    /// Decodes frame `index` in the stream's own pixel format.
+    fn decode_native(&mut self, index: u64) -> Result<frame::Video, VideoError> {
         let count = self.info.frame_count;
         if index >= count {
             return Err(VideoError::FrameOutOfRange {
@@ -361,13 +403,8 @@ impl VideoDecoder {
                     at_end = false;
                     break;
                 }
-                let rgba = Arc::new(
-                    self.convert_to_rgba(&decoded)
-                        .map_err(|e| self.decode_error(index, format!("cannot convert: {e}")))?,
-                );
                 if got == index {
-                    also(got, Arc::clone(&rgba));
-                    return Ok(rgba);
+                    return Ok(decoded);
                 }
                 return Err(self.decode_error(index, "the frame did not decode (damaged data?)"));
             }

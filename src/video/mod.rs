@@ -16,6 +16,8 @@ use std::sync::Arc;
 
 use thiserror::Error;
 
+use crate::motion::tracking::{GrayFrames, GrayImage};
+
 pub use cache::FrameCache;
 pub use decoder::VideoDecoder;
 pub use images::ImageFolder;
@@ -43,31 +45,61 @@ impl RgbaFrame {
 
     /// The image turned counter-clockwise by a multiple of 90° (others are ignored).
     pub fn rotated_ccw(self, degrees: i32) -> RgbaFrame {
-        let turns = degrees.rem_euclid(360) / 90;
-        if degrees.rem_euclid(90) != 0 || turns == 0 {
-            return self;
-        }
-        let (w, h) = (self.width as usize, self.height as usize);
-        let (out_w, out_h) = if turns == 2 { (w, h) } else { (h, w) };
-        let mut out = vec![0u8; self.pixels.len()];
-        for y in 0..h {
-            for x in 0..w {
-                let (nx, ny) = match turns {
-                    1 => (y, w - 1 - x),
-                    2 => (w - 1 - x, h - 1 - y),
-                    _ => (h - 1 - y, x),
-                };
-                let src = 4 * (y * w + x);
-                let dst = 4 * (ny * out_w + nx);
-                out[dst..dst + 4].copy_from_slice(&self.pixels[src..src + 4]);
-            }
-        }
+        let (width, height, pixels) = rotate_ccw(self.width, self.height, 4, self.pixels, degrees);
         RgbaFrame {
-            width: out_w as u32,
-            height: out_h as u32,
-            pixels: out,
+            width,
+            height,
+            pixels,
         }
     }
+
+    /// The luminance of the image (Rec. 601 weights), for tracking.
+    pub fn to_gray(&self) -> GrayImage {
+        let pixels = self
+            .pixels
+            .chunks_exact(4)
+            .map(|p| {
+                let y = 0.299 * f32::from(p[0]) + 0.587 * f32::from(p[1]) + 0.114 * f32::from(p[2]);
+                y.round().clamp(0.0, 255.0) as u8
+            })
+            .collect();
+        GrayImage {
+            width: self.width,
+            height: self.height,
+            pixels,
+        }
+    }
+}
+
+/// `pixels` (`width`×`height`, `channels` bytes each, no padding) turned counter-clockwise by
+/// a multiple of 90° (others are ignored): the new width, height and pixels.
+pub(crate) fn rotate_ccw(
+    width: u32,
+    height: u32,
+    channels: usize,
+    pixels: Vec<u8>,
+    degrees: i32,
+) -> (u32, u32, Vec<u8>) {
+    let turns = degrees.rem_euclid(360) / 90;
+    if degrees.rem_euclid(90) != 0 || turns == 0 {
+        return (width, height, pixels);
+    }
+    let (w, h) = (width as usize, height as usize);
+    let (out_w, out_h) = if turns == 2 { (w, h) } else { (h, w) };
+    let mut out = vec![0u8; pixels.len()];
+    for y in 0..h {
+        for x in 0..w {
+            let (nx, ny) = match turns {
+                1 => (y, w - 1 - x),
+                2 => (w - 1 - x, h - 1 - y),
+                _ => (h - 1 - y, x),
+            };
+            let src = channels * (y * w + x);
+            let dst = channels * (ny * out_w + nx);
+            out[dst..dst + channels].copy_from_slice(&pixels[src..src + channels]);
+        }
+    }
+    (out_w as u32, out_h as u32, out)
 }
 
 /// What a source says about itself.
@@ -157,6 +189,20 @@ impl FrameSource {
             FrameSource::Video(v) => v.frame(index, also),
             FrameSource::Images(i) => i.frame(index).map(Arc::new),
         }
+    }
+
+    /// Decodes one frame's luminance (for tracking; cheaper than RGBA for a video).
+    pub fn gray_frame(&mut self, index: u64) -> Result<GrayImage, VideoError> {
+        match self {
+            FrameSource::Video(v) => v.gray_frame(index),
+            FrameSource::Images(i) => i.frame(index).map(|f| f.to_gray()),
+        }
+    }
+}
+
+impl GrayFrames for FrameSource {
+    fn gray_frame(&mut self, index: u64) -> Result<GrayImage, String> {
+        FrameSource::gray_frame(self, index).map_err(|e| e.to_string())
     }
 }
 
