@@ -182,18 +182,41 @@ fn an_independent_parser_reads_back_every_joint_of_every_frame() {
     }
 }
 
+/// Rotations are continuous from frame to frame: every joint's Z, X, Y rotation triple is, of
+/// all the triples that give the same rotation (each angle plus any multiple of 360°, and
+/// the twin solution z + 180°, 180° − x, y + 180°), the nearest to the frame before's. A
+/// channel may still change by a lot where the skeleton moves a lot, or near gimbal lock
+/// (x near ±90°), where z and y turn in opposite senses while the rotation barely changes.
 #[test]
 fn the_demo_bvh_channels_are_continuous() {
     let solved = solve_demo("cm");
     let bvh = bvh_anim::from_bytes(std::fs::read(&solved.bvh).unwrap()).unwrap();
-    let frames: Vec<Vec<f32>> = bvh.frames().map(|f| f.as_slice().to_vec()).collect();
+    let frames: Vec<Vec<f64>> = bvh
+        .frames()
+        .map(|f| f.as_slice().iter().map(|&v| f64::from(v)).collect())
+        .collect();
+    let unwrap_near =
+        |angle: f64, previous: f64| angle - 360.0 * ((angle - previous) / 360.0).round();
+    let distance = |a: [f64; 3], b: [f64; 3]| (0..3).map(|i| (a[i] - b[i]).powi(2)).sum::<f64>();
+    let channels = frames[0].len();
+    assert_eq!((channels - 3) % 3, 0);
     for (index, pair) in frames.windows(2).enumerate() {
-        for (channel, (a, b)) in pair[0].iter().zip(&pair[1]).enumerate().skip(3) {
-            assert!(
-                (a - b).abs() < 90.0,
-                "frame {index}→{}: channel {channel} jumps from {a} to {b}",
-                index + 1
-            );
+        for joint in 0..(channels - 3) / 3 {
+            let at = |frame: &Vec<f64>| {
+                let c = 3 + 3 * joint;
+                [frame[c], frame[c + 1], frame[c + 2]]
+            };
+            let (before, written) = (at(&pair[0]), at(&pair[1]));
+            let twin = [written[0] + 180.0, 180.0 - written[1], written[2] + 180.0];
+            for equivalent in [written, twin] {
+                let nearest = [0, 1, 2].map(|i| unwrap_near(equivalent[i], before[i]));
+                assert!(
+                    distance(written, before) <= distance(nearest, before) + 1e-3,
+                    "frame {index}→{}: joint {joint}'s rotation {written:?} follows {before:?}, \
+                     but the same rotation as {nearest:?} is nearer",
+                    index + 1
+                );
+            }
         }
     }
 }

@@ -1,8 +1,14 @@
 //! Every actor of a project: the key-frame fit ([`crate::body::fit`]) on the clicked joints
-//! and the calibrated cameras, then a pose for every frame of the clip. Until the in-between
-//! work lands, frames between key-frames interpolate the key-frame poses (linear pelvis
-//! position, slerp of the pelvis and chest orientations and of every bone direction); frames
-//! before the first and after the last key-frame hold the nearest one.
+//! and the calibrated cameras, then a pose for every frame of the clip. Frames between
+//! key-frames interpolate the key-frame poses ([`interpolate_pose`]: linear pelvis position,
+//! slerp of the pelvis and chest orientations and of every bone direction); with video,
+//! [`super::inbetween`] then fuses that prediction with 2D tracks. Frames before the first and
+//! after the last key-frame hold the nearest one.
+//!
+//! Cubic curves through the neighbouring key-frames were measured and not kept: the key-frame
+//! poses carry the fit's noise, which a Catmull–Rom spline amplifies between them (`eval --bvh
+//! --inbetweens`, 11 takes, panning camera: Hermite blends of every rotation 18.54° against
+//! 17.63° for slerp; a spline of the pelvis position alone 266 mm MPJPE against 261 mm).
 
 use nalgebra::{Point2, Point3, Vector3};
 
@@ -14,6 +20,7 @@ use crate::geometry::rotation::slerp_rotation;
 use crate::project::{DepthHint, Project};
 
 use super::cameras::FrameCamera;
+use super::inbetween::{JointTrace, untracked_traces};
 
 /// The click uncertainty of a joint the user marked as seen, in pixels.
 pub const CLICK_SIGMA_PX: f64 = 2.0;
@@ -43,6 +50,8 @@ pub struct ActorSolution {
     pub fit: ActorFit,
     /// One pose per frame of the clip.
     pub poses: Vec<(Pose, PoseSource)>,
+    /// Per frame, per joint: where the value came from and its reprojection error.
+    pub traces: Vec<[JointTrace; Joint::COUNT]>,
 }
 
 impl ActorSolution {
@@ -116,10 +125,12 @@ pub fn solve_actors(
         match fit_actor(&observations, &settings) {
             Ok(fit) => {
                 let poses = interpolate_poses(&fit, frame_count);
+                let traces = untracked_traces(&fit, project, &actor.id, frame_count);
                 solutions.push(ActorSolution {
                     actor_id: actor.id.clone(),
                     fit,
                     poses,
+                    traces,
                 });
             }
             Err(error) => failures.push((actor.id.clone(), error)),
@@ -128,7 +139,8 @@ pub fn solve_actors(
     (solutions, failures)
 }
 
-/// One pose per frame from the key-frame poses.
+/// One pose per frame from the key-frame poses: [`interpolate_pose`] between key-frames, the
+/// nearest key-frame's pose before the first and after the last.
 pub fn interpolate_poses(fit: &ActorFit, frame_count: u64) -> Vec<(Pose, PoseSource)> {
     let keyed: Vec<(u64, Pose)> = fit.keyframes.iter().map(|k| (k.frame, k.pose)).collect();
     let mut out = Vec::with_capacity(frame_count as usize);
@@ -137,13 +149,15 @@ pub fn interpolate_poses(fit: &ActorFit, frame_count: u64) -> Vec<(Pose, PoseSou
         while next < keyed.len() && keyed[next].0 < frame {
             next += 1;
         }
-        let pose = match (next.checked_sub(1).map(|i| &keyed[i]), keyed.get(next)) {
+        let pose = match (next.checked_sub(1), keyed.get(next)) {
             (_, Some((f, pose))) if *f == frame => (*pose, PoseSource::Keyframe),
-            (Some((f0, p0)), Some((f1, p1))) => {
+            (Some(i), Some((f1, p1))) => {
+                let (f0, p0) = &keyed[i];
                 let s = (frame - f0) as f64 / (f1 - f0) as f64;
                 (interpolate_pose(p0, p1, s), PoseSource::Inbetween)
             }
-            (Some((_, p)), None) | (None, Some((_, p))) => (*p, PoseSource::Inbetween),
+            (Some(i), None) => (keyed[i].1, PoseSource::Inbetween),
+            (None, Some((_, p))) => (*p, PoseSource::Inbetween),
             (None, None) => break,
         };
         out.push(pose);

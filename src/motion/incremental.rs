@@ -1,6 +1,8 @@
 //! Incremental solving after an edit of one actor's joints on one key-frame: that key-frame
 //! is re-fitted with the actor's bone lengths and cameras kept (the fit's warm start from
-//! its previous pose), and the frames around it re-interpolated. It answers in milliseconds,
+//! its previous pose), and only the spans it touches (from the key-frame before it to the
+//! one after) are re-interpolated; every other frame keeps its pose, tracked or not. It
+//! answers in milliseconds,
 //! so the window shows the edit's effect at once; the full solve (bone lengths and every
 //! key-frame together) follows on the solver thread and replaces it.
 
@@ -9,6 +11,7 @@ use crate::project::Project;
 
 use super::Solution;
 use super::actors::{actor_observations, interpolate_poses};
+use super::inbetween::untracked_traces;
 
 /// The solution after the joints of `actor_id` on `frame` changed, or None where a full
 /// solve is needed (the actor was not fitted before, or the key-frame does not fit alone).
@@ -55,6 +58,31 @@ pub fn refit_edited_keyframe(
             }
         }
     }
-    actor.poses = interpolate_poses(&actor.fit, frame_count);
+    // The spans the edit touches: from the key-frame before it to the one after.
+    let before = actor
+        .fit
+        .keyframes
+        .iter()
+        .map(|k| k.frame)
+        .filter(|&f| f < frame)
+        .max();
+    let after = actor
+        .fit
+        .keyframes
+        .iter()
+        .map(|k| k.frame)
+        .filter(|&f| f > frame)
+        .min();
+    let first = before.unwrap_or(0) as usize;
+    let last = after.map_or(frame_count, |f| f + 1).min(frame_count) as usize;
+    let poses = interpolate_poses(&actor.fit, frame_count);
+    let traces = untracked_traces(&actor.fit, project, actor_id, frame_count);
+    if actor.poses.len() != poses.len() || actor.traces.len() != traces.len() {
+        actor.poses = poses;
+        actor.traces = traces;
+    } else {
+        actor.poses[first..last].copy_from_slice(&poses[first..last]);
+        actor.traces[first..last].copy_from_slice(&traces[first..last]);
+    }
     Some(solution)
 }

@@ -1,10 +1,13 @@
 //! The whole clip: cameras and every actor's pose for every frame, from a project.
-//! [`solve_project`] is the one solving function that both the headless `solve` command and
-//! the window run.
+//! [`solve_project`] (without video: in-betweens interpolated) and [`solve_project_tracked`]
+//! (with the video's frames: in-betweens fused with 2D tracks) are the solving functions that
+//! both the headless `solve` command and the window run.
 
 pub mod actors;
 pub mod cameras;
+pub mod inbetween;
 pub mod incremental;
+pub mod tracking;
 
 use thiserror::Error;
 
@@ -14,6 +17,8 @@ use crate::project::{ClipInfo, Project};
 
 pub use actors::{ActorSolution, PoseSource};
 pub use cameras::{CameraSource, FrameCamera};
+pub use inbetween::{InbetweenSettings, JointOrigin, JointTrace, TrackingStats};
+pub use tracking::{GrayFrames, GrayImage};
 
 /// Why a project could not be solved. Each names the key-frame at fault.
 #[derive(Debug, Error, Clone, PartialEq)]
@@ -33,6 +38,8 @@ pub enum SolveError {
         #[source]
         source: FitError,
     },
+    #[error("the solve was cancelled")]
+    Cancelled,
 }
 
 impl SolveError {
@@ -47,6 +54,7 @@ impl SolveError {
                 }
                 FitError::NoKeyframes => None,
             },
+            SolveError::Cancelled => None,
         }
     }
 }
@@ -85,4 +93,49 @@ pub fn solve_project(project: &Project, clip: &ClipInfo) -> Result<Solution, Sol
         actors,
         actor_failures,
     })
+}
+
+/// Solves a validated project and then fits its in-betweens to 2D tracks in `frames` (the
+/// clip's video): see [`inbetween`]. `progress(done, total)` is called as frames are tracked
+/// and returns false to cancel. A span whose frames cannot be had keeps the interpolation
+/// (listed in the stats); the rest is still tracked.
+pub fn solve_project_tracked(
+    project: &Project,
+    clip: &ClipInfo,
+    frames: &mut dyn GrayFrames,
+    settings: &InbetweenSettings,
+    progress: &mut dyn FnMut(u64, u64) -> bool,
+) -> Result<(Solution, TrackingStats), SolveError> {
+    let mut solution = solve_project(project, clip)?;
+    let mut stats = TrackingStats::default();
+    let actor_count = solution.actors.len() as u64;
+    for (index, actor) in solution.actors.iter_mut().enumerate() {
+        let mut poses: Vec<_> = actor.poses.iter().map(|(pose, _)| *pose).collect();
+        let mut actor_progress = |done: u64, total: u64| {
+            let total = total.max(1);
+            progress(index as u64 * total + done, actor_count * total)
+        };
+        let (traces, actor_stats) = inbetween::track_inbetweens(
+            &actor.fit,
+            project,
+            &actor.actor_id,
+            &solution.cameras,
+            (clip.width, clip.height),
+            &mut poses,
+            frames,
+            settings,
+            &mut actor_progress,
+        )
+        .map_err(|_| SolveError::Cancelled)?;
+        for ((pose, _), tracked) in actor.poses.iter_mut().zip(poses) {
+            *pose = tracked;
+        }
+        actor.traces = traces;
+        stats.frames_decoded += actor_stats.frames_decoded;
+        stats.frames_fitted += actor_stats.frames_fitted;
+        stats.tracked_joint_frames += actor_stats.tracked_joint_frames;
+        stats.inbetween_joint_frames += actor_stats.inbetween_joint_frames;
+        stats.untracked_spans.extend(actor_stats.untracked_spans);
+    }
+    Ok((solution, stats))
 }
