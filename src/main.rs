@@ -10,12 +10,14 @@ use clap::{Parser, Subcommand, ValueEnum};
 use mocap_annotator::eval::calibration::calibration_report;
 use mocap_annotator::export::angles_csv::{angles_csv, ergonomics_summary_json};
 use mocap_annotator::export::bvh::{BvhSettings, BvhUnit, RestPose, actor_bvh};
-use mocap_annotator::export::overlay_video::write_overlay_video;
+use mocap_annotator::export::overlay_video::{project_video_path, write_overlay_video};
 use mocap_annotator::export::{
     cameras_json::cameras_json, joints_csv::joints_csv, write_file_atomic,
 };
-use mocap_annotator::motion::solve_project;
+use mocap_annotator::motion::{InbetweenSettings, Solution, solve_project, solve_project_tracked};
 use mocap_annotator::project::load_project;
+use mocap_annotator::project::{ClipInfo, Project};
+use mocap_annotator::video::FrameSource;
 
 #[derive(Parser, Debug)]
 #[command(
@@ -66,6 +68,13 @@ struct SolveArgs {
     /// Share of the clip in each RULA action level and REBA risk level, per actor (JSON).
     #[arg(long, value_name = "FILE.json")]
     ergonomics_summary: Option<PathBuf>,
+    /// Interpolate the in-betweens only: do not track the joints in the video.
+    #[arg(long)]
+    no_tracking: bool,
+    /// Add `origin` (clicked, estimated, tracked, interpolated) and `confidence` columns to
+    /// the joints CSV, after the spec's columns.
+    #[arg(long)]
+    joint_origins: bool,
 }
 
 #[derive(Copy, Clone, Debug, PartialEq, Eq, ValueEnum)]
@@ -106,6 +115,9 @@ struct EvalArgs {
     /// Pixel noise of the clicked joints.
     #[arg(long, default_value_t = 2.0)]
     joint_noise: f64,
+    /// Measure the in-betweens too: errors over every frame, key-frames and in-betweens apart.
+    #[arg(long)]
+    inbetweens: bool,
     /// Trials per set-up.
     #[arg(long, default_value_t = 200)]
     trials: usize,
@@ -144,8 +156,8 @@ fn open_window(file: Option<&Path>) -> Result<()> {
 fn solve(args: &SolveArgs) -> Result<()> {
     let project = load_project(&args.project)?;
     let clip = project.clip()?;
-    let solution =
-        solve_project(&project, &clip).with_context(|| format!("{}", args.project.display()))?;
+    let solution = solve_with_video(&project, &args.project, &clip, args.no_tracking)
+        .with_context(|| format!("{}", args.project.display()))?;
     let needs_actors = args.joints.is_some()
         || args.bvh.is_some()
         || args.angles.is_some()
@@ -174,7 +186,7 @@ fn solve(args: &SolveArgs) -> Result<()> {
         if let Some(path) = &args.joints {
             outputs.push((
                 path.clone(),
-                joints_csv(actors, clip.frame_count).into_bytes(),
+                joints_csv(actors, clip.frame_count, args.joint_origins).into_bytes(),
             ));
         }
         if let Some(path) = &args.bvh {
@@ -239,6 +251,54 @@ fn solve(args: &SolveArgs) -> Result<()> {
             .with_context(|| format!("{}: cannot write", path.display()))?;
     }
     Ok(())
+}
+
+/// Solves the project; with its video (unless `no_tracking`), the in-betweens are fitted to
+/// the joints tracked in it, with progress on stderr. A video that cannot be opened leaves
+/// the in-betweens interpolated, with a warning.
+fn solve_with_video(
+    project: &Project,
+    project_path: &Path,
+    clip: &ClipInfo,
+    no_tracking: bool,
+) -> Result<Solution> {
+    let video = project_video_path(project, project_path).filter(|_| !no_tracking);
+    let Some(video) = video else {
+        return Ok(solve_project(project, clip)?);
+    };
+    let mut frames = match FrameSource::open(&video, clip.fps) {
+        Ok(frames) => frames,
+        Err(error) => {
+            eprintln!(
+                "mocap-annotator: warning: {error}: the in-betweens are interpolated, not tracked"
+            );
+            return Ok(solve_project(project, clip)?);
+        }
+    };
+    let started = std::time::Instant::now();
+    let mut last_tenth = u64::MAX;
+    let mut progress = |done: u64, total: u64| {
+        let tenth = 10 * done / total.max(1);
+        if tenth != last_tenth && started.elapsed().as_secs_f64() > 1.0 {
+            eprintln!("mocap-annotator: tracking: {done}/{total} frames");
+            last_tenth = tenth;
+        }
+        true
+    };
+    let (solution, stats) = solve_project_tracked(
+        project,
+        clip,
+        &mut frames,
+        &InbetweenSettings::default(),
+        &mut progress,
+    )?;
+    for (first, last, why) in &stats.untracked_spans {
+        eprintln!(
+            "mocap-annotator: warning: {}: frames {first}–{last} are interpolated, not tracked: {why}",
+            video.display()
+        );
+    }
+    Ok(solution)
 }
 
 /// Where each actor's BVH goes: `<dir>/<actor id>.bvh` when `target` is a directory (or ends
@@ -313,9 +373,9 @@ fn eval(args: &EvalArgs) -> Result<()> {
     Ok(())
 }
 
-fn eval_bvh(args: &EvalArgs) -> Result<()> {
-    use mocap_annotator::eval::body::{BodyEvalSettings, CameraMode, evaluate_bvh};
-    let settings = BodyEvalSettings {
+fn eval_settings(args: &EvalArgs) -> mocap_annotator::eval::body::BodyEvalSettings {
+    use mocap_annotator::eval::body::{BodyEvalSettings, CameraMode};
+    BodyEvalSettings {
         camera: match args.camera {
             EvalCamera::Static => CameraMode::Static,
             EvalCamera::Panzoom => CameraMode::PanZoom,
@@ -325,21 +385,92 @@ fn eval_bvh(args: &EvalArgs) -> Result<()> {
         joint_noise_px: args.joint_noise,
         seed: args.seed,
         ..BodyEvalSettings::default()
-    };
+    }
+}
+
+fn read_bvh_take(path: &Path) -> Result<(String, mocap_annotator::bvh::BvhMotion)> {
+    let text = std::fs::read_to_string(path)
+        .with_context(|| format!("{}: cannot read", path.display()))?;
+    let motion =
+        mocap_annotator::bvh::parse_bvh(&text).with_context(|| format!("{}", path.display()))?;
+    let name = path
+        .file_stem()
+        .map(|s| s.to_string_lossy().into_owned())
+        .unwrap_or_default();
+    Ok((name, motion))
+}
+
+/// `eval --bvh ... --inbetweens`: direction and Table-1 errors over every frame.
+fn eval_inbetweens(
+    args: &EvalArgs,
+    settings: &mocap_annotator::eval::body::BodyEvalSettings,
+) -> Result<()> {
+    use mocap_annotator::eval::inbetween::evaluate_inbetweens;
+    println!(
+        "| take | key-frames | direction ° key-frames / in-betweens / all frames | Table-1 mean ° key-frames / in-betweens / all frames | in-betweens MPJPE / root-relative mm | linear interpolation: direction ° / Table-1 ° / MPJPE mm |"
+    );
+    println!("|---|---:|---:|---:|---:|---:|");
+    let mut rows = Vec::new();
+    for path in &args.bvh {
+        let (name, motion) = read_bvh_take(path)?;
+        match evaluate_inbetweens(&motion, settings) {
+            Ok(r) => {
+                println!(
+                    "| {name} | {} | {:.2} / {:.2} / {:.2} | {:.2} / {:.2} / {:.2} | {:.1} / {:.1} | {:.2} / {:.2} / {:.1} |",
+                    r.keyframes.keyframes,
+                    r.keyframes.segment_direction_deg,
+                    r.inbetweens.segment_direction_deg,
+                    r.all_frames.segment_direction_deg,
+                    r.keyframes.table1_mean_deg,
+                    r.inbetweens.table1_mean_deg,
+                    r.all_frames.table1_mean_deg,
+                    r.inbetweens.mpjpe_mm,
+                    r.inbetweens.root_relative_mpjpe_mm,
+                    r.linear_inbetweens.segment_direction_deg,
+                    r.linear_inbetweens.table1_mean_deg,
+                    r.linear_inbetweens.mpjpe_mm,
+                );
+                rows.push(r);
+            }
+            Err(error) => println!("| {name} | failed: {error} | | | | |"),
+        }
+    }
+    if !rows.is_empty() {
+        let n = rows.len() as f64;
+        let mean = |f: &dyn Fn(&mocap_annotator::eval::inbetween::InbetweenEvalReport) -> f64| {
+            rows.iter().map(f).sum::<f64>() / n
+        };
+        println!(
+            "| **mean** | | {:.2} / {:.2} / {:.2} | {:.2} / {:.2} / {:.2} | {:.1} / {:.1} | {:.2} / {:.2} / {:.1} |",
+            mean(&|r| r.keyframes.segment_direction_deg),
+            mean(&|r| r.inbetweens.segment_direction_deg),
+            mean(&|r| r.all_frames.segment_direction_deg),
+            mean(&|r| r.keyframes.table1_mean_deg),
+            mean(&|r| r.inbetweens.table1_mean_deg),
+            mean(&|r| r.all_frames.table1_mean_deg),
+            mean(&|r| r.inbetweens.mpjpe_mm),
+            mean(&|r| r.inbetweens.root_relative_mpjpe_mm),
+            mean(&|r| r.linear_inbetweens.segment_direction_deg),
+            mean(&|r| r.linear_inbetweens.table1_mean_deg),
+            mean(&|r| r.linear_inbetweens.mpjpe_mm),
+        );
+    }
+    Ok(())
+}
+
+fn eval_bvh(args: &EvalArgs) -> Result<()> {
+    use mocap_annotator::eval::body::evaluate_bvh;
+    let settings = eval_settings(args);
+    if args.inbetweens {
+        return eval_inbetweens(args, &settings);
+    }
     println!(
         "| take | key-frames | MPJPE mm | PA-MPJPE mm | root-relative mm | segment direction ° | Table-1 mean ° | exported angles ° (within 3°) | stature true / fitted m | fit s |"
     );
     println!("|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|");
     let mut rows = Vec::new();
     for path in &args.bvh {
-        let text = std::fs::read_to_string(path)
-            .with_context(|| format!("{}: cannot read", path.display()))?;
-        let motion = mocap_annotator::bvh::parse_bvh(&text)
-            .with_context(|| format!("{}", path.display()))?;
-        let name = path
-            .file_stem()
-            .map(|s| s.to_string_lossy().into_owned())
-            .unwrap_or_default();
+        let (name, motion) = read_bvh_take(path)?;
         match evaluate_bvh(&motion, &settings) {
             Ok(r) => {
                 println!(

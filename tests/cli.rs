@@ -1137,3 +1137,138 @@ fn an_actor_being_annotated_warns_for_cameras_and_fails_for_joints() {
         assert!(!scratch.path().join("out").exists(), "{option}");
     }
 }
+
+/// The demo project's path in the repository.
+fn demo_project() -> &'static str {
+    concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/assets/demo/balancing.mocap.json"
+    )
+}
+
+/// `solve PROJECT --joints joints.csv --joint-origins EXTRA...` in a scratch folder: the
+/// status, stderr and the CSV's rows (header first).
+fn solve_with_origins(project: &Path, extra: &[&str]) -> (bool, String, Vec<Vec<String>>) {
+    let scratch = tempfile::TempDir::new().unwrap();
+    let joints = scratch.path().join("joints.csv");
+    let before = fs::read(project).unwrap();
+    let output = Command::new(env!("CARGO_BIN_EXE_mocap-annotator"))
+        .arg("solve")
+        .arg(project)
+        .arg("--joints")
+        .arg(&joints)
+        .arg("--joint-origins")
+        .args(extra)
+        .output()
+        .unwrap();
+    assert_eq!(
+        fs::read(project).unwrap(),
+        before,
+        "the project file changed"
+    );
+    let stderr = String::from_utf8_lossy(&output.stderr).into_owned();
+    let rows = fs::read_to_string(&joints)
+        .map(|text| {
+            text.lines()
+                .map(|l| l.split(',').map(str::to_owned).collect())
+                .collect()
+        })
+        .unwrap_or_default();
+    (output.status.success(), stderr, rows)
+}
+
+/// How many of the in-between rows come from each origin.
+fn inbetween_origins(rows: &[Vec<String>]) -> std::collections::BTreeMap<String, usize> {
+    let mut counts = std::collections::BTreeMap::new();
+    for row in &rows[1..] {
+        if row[6] == "inbetween" {
+            *counts.entry(row[8].clone()).or_insert(0) += 1;
+        }
+    }
+    counts
+}
+
+/// With its video, the demo's in-betweens are tracked: most in-between joints say `tracked`,
+/// with a confidence and a reprojection error; key-frame joints say `clicked` or `estimated`.
+#[test]
+fn the_demo_inbetweens_are_tracked_in_its_video() {
+    let (ok, stderr, rows) = solve_with_origins(Path::new(demo_project()), &[]);
+    assert!(ok, "{stderr}");
+    assert_eq!(
+        rows[0].join(","),
+        "frame,actor,joint,x_m,y_m,z_m,source,reprojection_px,origin,confidence"
+    );
+    assert_eq!(rows.len(), 1 + 100 * 19);
+    for row in &rows[1..] {
+        assert_eq!(row.len(), 10, "{row:?}");
+        let confidence: f64 = row[9].parse().unwrap();
+        assert!((0.0..=1.0).contains(&confidence), "{row:?}");
+        match row[6].as_str() {
+            "keyframe" => assert!(row[8] == "clicked" || row[8] == "estimated", "{row:?}"),
+            "inbetween" => {
+                assert!(row[8] == "tracked" || row[8] == "interpolated", "{row:?}");
+                if row[8] == "tracked" {
+                    assert!(confidence > 0.0, "{row:?}");
+                    assert!(row[7].parse::<f64>().unwrap().is_finite(), "{row:?}");
+                } else {
+                    assert_eq!(confidence, 0.0, "{row:?}");
+                }
+            }
+            other => panic!("source {other}"),
+        }
+    }
+    let counts = inbetween_origins(&rows);
+    let tracked = counts.get("tracked").copied().unwrap_or(0);
+    let total: usize = counts.values().sum();
+    assert_eq!(total, 90 * 19);
+    assert!(
+        tracked * 2 > total,
+        "only {tracked} of {total} in-between joints tracked"
+    );
+}
+
+/// `--no-tracking` interpolates every in-between, and the spec's columns stay the same.
+#[test]
+fn no_tracking_interpolates_every_inbetween() {
+    let (ok, stderr, rows) = solve_with_origins(Path::new(demo_project()), &["--no-tracking"]);
+    assert!(ok, "{stderr}");
+    let counts = inbetween_origins(&rows);
+    assert_eq!(counts.len(), 1, "{counts:?}");
+    assert_eq!(counts.get("interpolated"), Some(&(90 * 19)));
+    assert!(
+        rows[1..]
+            .iter()
+            .all(|r| r[6] != "inbetween" || r[7].is_empty())
+    );
+}
+
+/// A project whose video is missing or corrupt still solves: a warning names the video and
+/// the in-betweens are interpolated.
+#[test]
+fn a_missing_or_corrupt_video_warns_and_interpolates() {
+    let scratch = tempfile::TempDir::new().unwrap();
+    let mut project: Value = serde_json::from_slice(&fs::read(demo_project()).unwrap()).unwrap();
+    for (video, bytes) in [
+        ("missing.mp4", None),
+        (
+            "corrupt.mp4",
+            Some(&b"\x00\x00\x00\x18ftypmp42 this is not a video"[..]),
+        ),
+    ] {
+        if let Some(bytes) = bytes {
+            fs::write(scratch.path().join(video), bytes).unwrap();
+        }
+        project["video"]["path"] = Value::from(video);
+        let path = scratch.path().join("project.mocap.json");
+        fs::write(&path, serde_json::to_vec_pretty(&project).unwrap()).unwrap();
+        let (ok, stderr, rows) = solve_with_origins(&path, &[]);
+        assert!(ok, "{stderr}");
+        assert!(
+            stderr.contains("warning") && stderr.contains(video),
+            "{stderr}"
+        );
+        assert!(!stderr.contains("panicked"), "{stderr}");
+        let counts = inbetween_origins(&rows);
+        assert_eq!(counts.get("interpolated"), Some(&(90 * 19)), "{counts:?}");
+    }
+}

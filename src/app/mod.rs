@@ -594,7 +594,7 @@ impl AnnotatorApp {
             match kind {
                 ExportKind::Joints => files.push((
                     path.into(),
-                    joints_csv(actors, clip.frame_count).into_bytes(),
+                    joints_csv(actors, clip.frame_count, false).into_bytes(),
                 )),
                 ExportKind::Angles => files.push((
                     path.into(),
@@ -1399,10 +1399,8 @@ impl AnnotatorApp {
             let merge = !response.drag_started();
             self.drag_mark_to(&mark, image_of(p), merge);
         }
-        if response.drag_stopped() {
-            if self.dragging.take().is_some() {
-                self.autosave_now();
-            }
+        if response.drag_stopped() && self.dragging.take().is_some() {
+            self.autosave_now();
         }
         if response.clicked_by(PointerButton::Primary)
             && let Some(p) = response.interact_pointer_pos()
