@@ -1,14 +1,15 @@
 #!/usr/bin/env python3
 """Compares the demo's solved joints (solve --joints) with Pose2Sim's 4-camera triangulation.
 
-Usage: scripts/eval_pose2sim_demo.py JOINTS.csv TRC [--offset N]
+Usage: scripts/eval_pose2sim_demo.py JOINTS.csv TRC [--offset N] [--inbetweens]
 
 The demo (assets/demo) is camera 1 of the Pose2Sim balancing trial, its plate's corner 0 at
 lab (-2.0, -0.3, 0), axes parallel, so lab = project + (-2.0, -0.3, 0). The TRC is Y-up:
 lab = (trc_Z, trc_X, trc_Y). TRC frame numbers start at 1 for video frame 0; --offset shifts
 the TRC by N frames (the demo's keypoints seem to lag the video by about one frame).
 Reports the key-frame MPJPE and the root-relative MPJPE (root = midpoint of the hips) over
-the joints both have, in millimetres. Standard library only.
+the joints both have, in millimetres; with --inbetweens, the same over the frames between
+key-frames (source "inbetween") instead. Standard library only.
 """
 import csv
 import math
@@ -46,11 +47,12 @@ def main():
     if len(sys.argv) < 3:
         sys.exit(__doc__)
     offset = int(sys.argv[sys.argv.index("--offset") + 1]) if "--offset" in sys.argv else 0
+    wanted = "inbetween" if "--inbetweens" in sys.argv else "keyframe"
     trc = read_trc(sys.argv[2])
     ours = {}
     with open(sys.argv[1]) as f:
         for row in csv.DictReader(f):
-            if row["source"] != "keyframe":
+            if row["source"] != wanted:
                 continue
             p = (float(row["x_m"]) - 2.0, float(row["y_m"]) - 0.3, float(row["z_m"]))
             ours.setdefault(int(row["frame"]), {})[row["joint"]] = p
@@ -69,7 +71,7 @@ def main():
             ra = [x - r for x, r in zip(a, root_ours)]
             rb = [x - r for x, r in zip(b, root_truth)]
             relative.append(math.dist(ra, rb))
-    print(f"key-frames {len(ours)}, joints {len(errors)}: MPJPE {1000 * sum(errors) / len(errors):.1f} mm, "
+    print(f"{wanted} frames {len(ours)}, joints {len(errors)}: MPJPE {1000 * sum(errors) / len(errors):.1f} mm, "
           f"root-relative {1000 * sum(relative) / len(relative):.1f} mm")
 
 

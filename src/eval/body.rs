@@ -474,7 +474,7 @@ pub fn segment_angles(joints: &[Point3<f64>; Joint::COUNT], bone: Bone) -> (f64,
 }
 
 #[derive(Default)]
-struct Errors {
+pub(crate) struct Errors {
     joint_mm: Vec<f64>,
     aligned_mm: Vec<f64>,
     root_relative_mm: Vec<f64>,
@@ -486,7 +486,11 @@ struct Errors {
 }
 
 impl Errors {
-    fn add(&mut self, fitted: &[Point3<f64>; Joint::COUNT], truth: &[Point3<f64>; Joint::COUNT]) {
+    pub(crate) fn add(
+        &mut self,
+        fitted: &[Point3<f64>; Joint::COUNT],
+        truth: &[Point3<f64>; Joint::COUNT],
+    ) {
         let f: Vec<Point3<f64>> = Joint::POSING_FEATURES
             .iter()
             .map(|j| fitted[j.index()])
@@ -533,7 +537,7 @@ impl Errors {
         }
     }
 
-    fn report(
+    pub(crate) fn report(
         &self,
         keyframes: usize,
         stature_true: f64,

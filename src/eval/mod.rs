@@ -4,3 +4,4 @@
 pub mod body;
 pub mod calibration;
 pub mod diagnose;
+pub mod inbetween;
