@@ -9,7 +9,7 @@ use clap::{Parser, Subcommand, ValueEnum};
 
 use mocap_annotator::eval::calibration::calibration_report;
 use mocap_annotator::export::angles_csv::{angles_csv, ergonomics_summary_json};
-use mocap_annotator::export::bvh::{BvhSettings, BvhUnit, RestPose, actor_bvh};
+use mocap_annotator::export::bvh::{BvhSettings, BvhUnit, RestPose, actor_bvh, bvh_file_stem};
 use mocap_annotator::export::overlay_video::{project_video_path, write_overlay_video};
 use mocap_annotator::export::{
     cameras_json::cameras_json, joints_csv::joints_csv, write_file_atomic,
@@ -312,7 +312,7 @@ fn bvh_paths(target: &Path, actor_ids: &[&str]) -> Result<Vec<PathBuf>> {
     if is_folder {
         return Ok(actor_ids
             .iter()
-            .map(|id| target.join(format!("{}.bvh", file_stem_for(id))))
+            .map(|id| target.join(format!("{}.bvh", bvh_file_stem(id))))
             .collect());
     }
     if actor_ids.len() > 1 {
@@ -324,24 +324,6 @@ fn bvh_paths(target: &Path, actor_ids: &[&str]) -> Result<Vec<PathBuf>> {
         );
     }
     Ok(vec![target.to_path_buf()])
-}
-
-/// An actor id made safe as a file name (no path separators, no leading dot).
-fn file_stem_for(id: &str) -> String {
-    let mut stem: String = id
-        .chars()
-        .map(|c| {
-            if c.is_alphanumeric() || c == '-' || c == '_' {
-                c
-            } else {
-                '_'
-            }
-        })
-        .collect();
-    if stem.is_empty() {
-        stem.push_str("actor");
-    }
-    stem
 }
 
 fn eval(args: &EvalArgs) -> Result<()> {

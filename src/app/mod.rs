@@ -24,10 +24,11 @@ use eframe::egui_wgpu;
 
 use crate::body::Joint;
 use crate::export::angles_csv::angles_csv;
-use crate::export::bvh::{BvhSettings, actor_bvh};
+use crate::export::bvh::{BvhSettings, actor_bvh, bvh_file_stem};
 use crate::export::cameras_json::cameras_json;
 use crate::export::joints_csv::joints_csv;
 use crate::export::write_file_atomic;
+use crate::geometry::calibration::CalibrationError;
 use crate::motion::{Solution, SolveError};
 use crate::project::{Actor, ClipInfo, Project, Reference, save_project};
 use crate::render::overlay::{OverlayStyle, actor_color, overlay_primitives};
@@ -36,7 +37,7 @@ use crate::video::cache::DEFAULT_CACHE_BYTES;
 use crate::video::{FrameReply, RgbaFrame, VideoInfo, VideoService};
 
 use document::{Document, EditScope, recoverable_autosave};
-use solver::BackgroundSolver;
+use solver::{BackgroundSolver, SolveStage};
 use tools::MarkRef;
 use view3d::{Orbit, view3d_primitives};
 
@@ -61,6 +62,7 @@ pub enum Tool {
 /// Where the window's frame comes from.
 #[derive(Debug)]
 struct VideoState {
+    path: PathBuf,
     service: VideoService,
     info: Option<VideoInfo>,
     error: Option<String>,
@@ -109,7 +111,7 @@ pub struct AnnotatorApp {
     solver: BackgroundSolver,
     solution: Option<Arc<Solution>>,
     solve_error: Option<String>,
-    last_solve: Option<(Duration, bool)>,
+    last_solve: Option<(Duration, SolveStage)>,
     status: String,
     show_help: bool,
     recent: Vec<PathBuf>,
@@ -397,6 +399,7 @@ impl AnnotatorApp {
             Box::new(move || ctx.request_repaint()),
         );
         self.video = Some(VideoState {
+            path: path.to_path_buf(),
             service,
             info: None,
             error: None,
@@ -467,14 +470,25 @@ impl AnnotatorApp {
         if clip.frame_count == 0 || clip.width == 0 {
             return;
         }
+        // Track the in-betweens in the video once it is open and matches the project.
+        let video = self
+            .video
+            .as_ref()
+            .filter(|v| {
+                v.info.as_ref().is_some_and(|info| {
+                    (info.width, info.height, info.frame_count)
+                        == (clip.width, clip.height, clip.frame_count)
+                })
+            })
+            .map(|v| v.path.clone());
         self.solver
-            .request(&doc.project, clip, scope, self.solution.clone());
+            .request(&doc.project, clip, scope, self.solution.clone(), video);
     }
 
     /// Takes the solver's answers that have arrived.
     pub fn poll_solver(&mut self) {
         for reply in self.solver.replies() {
-            self.last_solve = Some((reply.elapsed, reply.quick));
+            self.last_solve = Some((reply.elapsed, reply.stage));
             match reply.result {
                 Ok(solution) => {
                     self.solution = Some(solution);
@@ -492,7 +506,14 @@ impl AnnotatorApp {
                 Err(error) => {
                     // Keep the last good solution on screen; say what is wrong and where.
                     self.solve_error = Some(describe_solve_error(&error));
-                    if error.to_string().contains("no floor") || self.solution.is_none() {
+                    // Without any floor marks there is no camera to draw the old one with.
+                    let no_floor = matches!(
+                        error,
+                        SolveError::Calibration {
+                            source: CalibrationError::NoViews
+                        }
+                    );
+                    if no_floor || self.solution.is_none() {
                         self.solution = None;
                     }
                 }
@@ -502,10 +523,10 @@ impl AnnotatorApp {
 
     /// Waits (tests only) until the solver has answered the newest request in full.
     pub fn wait_for_solver(&mut self, timeout: Duration) -> bool {
-        let Some(reply) = self.solver.wait_full(timeout) else {
+        let Some(reply) = self.solver.wait_last(timeout) else {
             return false;
         };
-        self.last_solve = Some((reply.elapsed, reply.quick));
+        self.last_solve = Some((reply.elapsed, reply.stage));
         match reply.result {
             Ok(solution) => {
                 self.solve_error = solution.actor_failures.first().map(describe_solve_error);
@@ -581,7 +602,7 @@ impl AnnotatorApp {
 
     /// Writes one export of the current solution.
     pub fn export(&mut self, kind: ExportKind, path: &Path) {
-        let (Some(doc), Some(clip)) = (&self.doc, self.clip) else {
+        let (Some(_), Some(clip)) = (&self.doc, self.clip) else {
             return;
         };
         let Some(solution) = &self.solution else {
@@ -615,7 +636,8 @@ impl AnnotatorApp {
                         ));
                     } else {
                         for actor in actors {
-                            let file = path.with_file_name(format!("{}.bvh", actor.actor_id));
+                            let file = path
+                                .with_file_name(format!("{}.bvh", bvh_file_stem(&actor.actor_id)));
                             files.push((file, actor_bvh(actor, clip.fps, &settings).into_bytes()));
                         }
                     }
@@ -627,7 +649,6 @@ impl AnnotatorApp {
             }
             Ok(count)
         })();
-        let _ = doc;
         self.status = match result {
             Ok(n) => format!("Exported {n} file(s) to {}", path.display()),
             Err(e) => format!("Export failed: {e}"),
@@ -1188,12 +1209,28 @@ impl AnnotatorApp {
                     if ui.small_button("Cancel").clicked() {
                         self.solver.cancel();
                     }
-                    ui.spinner();
-                    ui.label("solving…");
-                } else if let Some((elapsed, quick)) = self.last_solve {
+                    match self.solver.tracking_progress() {
+                        Some(done) => {
+                            ui.add(
+                                egui::ProgressBar::new(done)
+                                    .desired_width(120.0)
+                                    .show_percentage(),
+                            );
+                            ui.label("tracking the in-betweens");
+                        }
+                        None => {
+                            ui.spinner();
+                            ui.label("solving…");
+                        }
+                    }
+                } else if let Some((elapsed, stage)) = self.last_solve {
                     ui.weak(format!(
                         "{} in {:.0} ms",
-                        if quick { "re-fitted" } else { "solved" },
+                        match stage {
+                            SolveStage::Quick => "re-fitted",
+                            SolveStage::Full => "solved",
+                            SolveStage::Tracked => "solved and tracked",
+                        },
                         elapsed.as_secs_f64() * 1e3
                     ));
                 }
@@ -1959,6 +1996,10 @@ impl eframe::App for AnnotatorApp {
         }
 
         self.poll_solver();
+        if self.solver.tracking_progress().is_some() {
+            // The progress bar moves without input.
+            ctx.request_repaint_after(Duration::from_millis(200));
+        }
         self.advance_playback();
         self.poll_video();
         self.shortcuts(&ctx);

@@ -1,9 +1,13 @@
 //! The solver thread of the window. Every edit sends the whole project with a generation
 //! number; the thread takes only the newest request waiting, answers first with the quick
 //! incremental re-fit where the edit allows it ([`crate::motion::incremental`]), then with
-//! the full [`solve_project`] (the same function `solve` runs headless). The window keeps the
-//! newest generation it asked for and drops older answers; it never waits for the thread.
+//! the full [`solve_project`] (the same function `solve` runs headless), and then, when the
+//! project has a video, with the in-betweens fitted to the joints tracked in it
+//! ([`track_solution`], as `solve` does; its progress is shared with the window and a newer
+//! request cancels it). The window keeps the newest generation it asked for and drops older
+//! answers; it never waits for the thread.
 
+use std::path::PathBuf;
 use std::sync::Arc;
 use std::sync::atomic::{AtomicU64, Ordering};
 use std::sync::mpsc::{self, Receiver, Sender, TryRecvError};
@@ -11,8 +15,9 @@ use std::thread::JoinHandle;
 use std::time::{Duration, Instant};
 
 use crate::motion::incremental::refit_edited_keyframe;
-use crate::motion::{Solution, SolveError, solve_project};
+use crate::motion::{InbetweenSettings, Solution, SolveError, solve_project, track_solution};
 use crate::project::{ClipInfo, Project};
+use crate::video::FrameSource;
 
 use super::document::EditScope;
 
@@ -24,17 +29,34 @@ struct Request {
     clip: ClipInfo,
     scope: EditScope,
     previous: Option<Arc<Solution>>,
+    /// The project's video, to track the in-betweens in.
+    video: Option<PathBuf>,
+}
+
+/// Which answer of a request a reply is.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum SolveStage {
+    /// The edited key-frame re-fitted alone, its spans re-interpolated.
+    Quick,
+    /// The full solve, in-betweens interpolated.
+    Full,
+    /// The full solve with the in-betweens fitted to the video's tracks.
+    Tracked,
 }
 
 /// An answer of the solver thread.
 #[derive(Debug)]
 pub struct SolveReply {
     pub generation: u64,
-    /// A quick incremental answer; the full one follows.
-    pub quick: bool,
+    pub stage: SolveStage,
+    /// No other answer of this generation follows.
+    pub last: bool,
     pub result: Result<Arc<Solution>, SolveError>,
     pub elapsed: Duration,
 }
+
+/// No tracking under way (the value of the shared progress).
+const NOT_TRACKING: u64 = u64::MAX;
 
 /// A handle on the solver thread.
 #[derive(Debug)]
@@ -47,6 +69,8 @@ pub struct BackgroundSolver {
     busy: Arc<AtomicU64>,
     /// The newest generation the window wants; older work is abandoned.
     wanted: Arc<AtomicU64>,
+    /// The tracking's progress in thousandths, or [`NOT_TRACKING`].
+    tracking: Arc<AtomicU64>,
 }
 
 type Notify = Box<dyn Fn() + Send>;
@@ -57,10 +81,15 @@ impl BackgroundSolver {
         let (reply_tx, reply_rx) = mpsc::channel();
         let busy = Arc::new(AtomicU64::new(0));
         let wanted = Arc::new(AtomicU64::new(0));
-        let (busy_thread, wanted_thread) = (Arc::clone(&busy), Arc::clone(&wanted));
+        let tracking = Arc::new(AtomicU64::new(NOT_TRACKING));
+        let shared = Shared {
+            busy: Arc::clone(&busy),
+            wanted: Arc::clone(&wanted),
+            tracking: Arc::clone(&tracking),
+        };
         let thread = std::thread::Builder::new()
             .name("solver".into())
-            .spawn(move || run(request_rx, reply_tx, notify, busy_thread, wanted_thread))
+            .spawn(move || run(request_rx, reply_tx, notify, shared))
             .ok();
         BackgroundSolver {
             requests: Some(request_tx),
@@ -69,16 +98,19 @@ impl BackgroundSolver {
             next_generation: 0,
             busy,
             wanted,
+            tracking,
         }
     }
 
-    /// Asks for a solve; returns its generation.
+    /// Asks for a solve (with `video`, the in-betweens are then tracked in it); returns its
+    /// generation.
     pub fn request(
         &mut self,
         project: &Project,
         clip: ClipInfo,
         scope: EditScope,
         previous: Option<Arc<Solution>>,
+        video: Option<PathBuf>,
     ) -> u64 {
         self.next_generation += 1;
         let generation = self.next_generation;
@@ -90,6 +122,7 @@ impl BackgroundSolver {
                 clip,
                 scope,
                 previous,
+                video,
             });
         }
         generation
@@ -112,6 +145,13 @@ impl BackgroundSolver {
         busy != 0 && busy == self.wanted()
     }
 
+    /// The tracking's progress (0 to 1) while the in-betweens of the newest request are
+    /// being tracked.
+    pub fn tracking_progress(&self) -> Option<f32> {
+        let value = self.tracking.load(Ordering::SeqCst);
+        (value != NOT_TRACKING && self.is_busy()).then(|| value as f32 / 1000.0)
+    }
+
     /// The answers that arrived for the newest generation (older ones are dropped).
     pub fn replies(&self) -> Vec<SolveReply> {
         let wanted = self.wanted();
@@ -121,13 +161,13 @@ impl BackgroundSolver {
             .collect()
     }
 
-    /// Waits up to `timeout` for the full answer of the newest generation (tests, tools).
-    pub fn wait_full(&self, timeout: Duration) -> Option<SolveReply> {
+    /// Waits up to `timeout` for the last answer of the newest generation (tests, tools).
+    pub fn wait_last(&self, timeout: Duration) -> Option<SolveReply> {
         let deadline = Instant::now() + timeout;
         loop {
             let left = deadline.checked_duration_since(Instant::now())?;
             let reply = self.replies.recv_timeout(left).ok()?;
-            if reply.generation == self.wanted() && !reply.quick {
+            if reply.generation == self.wanted() && reply.last {
                 return Some(reply);
             }
         }
@@ -144,13 +184,21 @@ impl Drop for BackgroundSolver {
     }
 }
 
-fn run(
-    requests: Receiver<Request>,
-    replies: Sender<SolveReply>,
-    notify: Notify,
+/// What the thread shares with the window.
+struct Shared {
     busy: Arc<AtomicU64>,
     wanted: Arc<AtomicU64>,
-) {
+    tracking: Arc<AtomicU64>,
+}
+
+fn run(requests: Receiver<Request>, replies: Sender<SolveReply>, notify: Notify, shared: Shared) {
+    let Shared {
+        busy,
+        wanted,
+        tracking,
+    } = shared;
+    // The video stays open from one request to the next.
+    let mut source: Option<(PathBuf, FrameSource)> = None;
     while let Ok(mut request) = requests.recv() {
         // Only the newest request matters.
         loop {
@@ -160,40 +208,82 @@ fn run(
                 Err(TryRecvError::Disconnected) => return,
             }
         }
-        if request.generation != wanted.load(Ordering::SeqCst) {
+        let generation = request.generation;
+        let still_wanted = || generation == wanted.load(Ordering::SeqCst);
+        if !still_wanted() {
             continue;
         }
-        busy.store(request.generation, Ordering::SeqCst);
+        busy.store(generation, Ordering::SeqCst);
         let started = Instant::now();
+        let send = |stage, last, result| {
+            let sent = replies
+                .send(SolveReply {
+                    generation,
+                    stage,
+                    last,
+                    result,
+                    elapsed: started.elapsed(),
+                })
+                .is_ok();
+            notify();
+            sent
+        };
         if let (EditScope::Joints { frame, actor }, Some(previous)) =
             (&request.scope, &request.previous)
             && let Some(quick) = refit_edited_keyframe(&request.project, previous, *frame, actor)
-        {
-            let _ = replies.send(SolveReply {
-                generation: request.generation,
-                quick: true,
-                result: Ok(Arc::new(quick)),
-                elapsed: started.elapsed(),
-            });
-            notify();
-        }
-        if request.generation != wanted.load(Ordering::SeqCst) {
-            busy.store(0, Ordering::SeqCst);
-            continue;
-        }
-        let result = solve_project(&request.project, &request.clip).map(Arc::new);
-        busy.store(0, Ordering::SeqCst);
-        if replies
-            .send(SolveReply {
-                generation: request.generation,
-                quick: false,
-                result,
-                elapsed: started.elapsed(),
-            })
-            .is_err()
+            && !send(SolveStage::Quick, false, Ok(Arc::new(quick)))
         {
             return;
         }
-        notify();
+        if !still_wanted() {
+            busy.store(0, Ordering::SeqCst);
+            continue;
+        }
+        let result = solve_project(&request.project, &request.clip);
+        // The video to track in, opened once (a video that cannot be opened leaves the
+        // in-betweens interpolated; the window reports the video's own errors).
+        let frames = match (&result, &request.video) {
+            (Ok(solution), Some(path)) if !solution.actors.is_empty() => {
+                if source.as_ref().is_none_or(|(open, _)| open != path) {
+                    source = FrameSource::open(path, request.clip.fps)
+                        .ok()
+                        .map(|s| (path.clone(), s));
+                }
+                source.as_mut().map(|(_, s)| s)
+            }
+            _ => None,
+        };
+        let Some(frames) = frames else {
+            busy.store(0, Ordering::SeqCst);
+            if !send(SolveStage::Full, true, result.map(Arc::new)) {
+                return;
+            }
+            continue;
+        };
+        let Ok(mut solution) = result else {
+            continue;
+        };
+        if !send(SolveStage::Full, false, Ok(Arc::new(solution.clone()))) {
+            return;
+        }
+        tracking.store(0, Ordering::SeqCst);
+        let mut progress = |done: u64, total: u64| {
+            tracking.store(1000 * done / total.max(1), Ordering::SeqCst);
+            still_wanted()
+        };
+        let tracked = track_solution(
+            &request.project,
+            &request.clip,
+            &mut solution,
+            frames,
+            &InbetweenSettings::default(),
+            &mut progress,
+        );
+        tracking.store(NOT_TRACKING, Ordering::SeqCst);
+        busy.store(0, Ordering::SeqCst);
+        // Cancelled: a newer request is waiting, and this answer would be dropped.
+        if tracked.is_ok() && !send(SolveStage::Tracked, true, Ok(Arc::new(solution))) {
+            return;
+        }
     }
 }

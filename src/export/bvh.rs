@@ -339,6 +339,25 @@ fn global_rotations(
     rotations
 }
 
+/// A file name stem for an actor's BVH (`<stem>.bvh`): the actor id with every character
+/// but letters, digits, `-` and `_` replaced by `_`, so that no id can name another folder.
+pub fn bvh_file_stem(actor_id: &str) -> String {
+    let mut stem: String = actor_id
+        .chars()
+        .map(|c| {
+            if c.is_alphanumeric() || c == '-' || c == '_' {
+                c
+            } else {
+                '_'
+            }
+        })
+        .collect();
+    if stem.is_empty() {
+        stem.push_str("actor");
+    }
+    stem
+}
+
 /// The BVH text of one actor over every frame of its solution.
 pub fn actor_bvh(actor: &ActorSolution, fps: f64, settings: &BvhSettings) -> String {
     let poses: Vec<Pose> = actor.poses.iter().map(|(pose, _)| *pose).collect();
@@ -438,15 +457,10 @@ pub fn bvh_text(poses: &[Pose], lengths: &BoneLengths, fps: f64, settings: &BvhS
             .collect();
         let root = to_bvh * pose.pelvis_position.coords * scale;
         let _ = write!(text, "{:.5} {:.5} {:.5}", root.x, root.y, root.z);
-        for (index, n) in nodes.iter().enumerate() {
-            let parent = n
-                .parent
-                .and_then(|p| globals.get(p).copied())
-                .unwrap_or_else(Rotation3::identity);
-            let _ = parent;
-            let local = to_bvh * locals[index].matrix() * to_bvh.transpose();
-            let angles = continuous_euler_zxy(&local, previous[index]);
-            previous[index] = Some(angles);
+        for (local, previous) in locals.iter().zip(previous.iter_mut()) {
+            let local = to_bvh * local.matrix() * to_bvh.transpose();
+            let angles = continuous_euler_zxy(&local, *previous);
+            *previous = Some(angles);
             let _ = write!(text, " {:.5} {:.5} {:.5}", angles[0], angles[1], angles[2]);
         }
         text.push('\n');
@@ -470,7 +484,7 @@ pub fn joints_through_bvh(
     let nodes = hierarchy();
     let globals = global_rotations(&nodes, pose, rest, None);
     let mut positions: Vec<Point3<f64>> = Vec::with_capacity(nodes.len());
-    for (index, n) in nodes.iter().enumerate() {
+    for n in &nodes {
         let p = match n.parent {
             None => pose.pelvis_position,
             Some(parent) => {
@@ -481,7 +495,6 @@ pub fn joints_through_bvh(
                 positions[parent] + globals[parent] * offset
             }
         };
-        let _ = index;
         positions.push(p);
     }
     let mut joints = [pose.pelvis_position; Joint::COUNT];
@@ -499,6 +512,16 @@ mod tests {
     use crate::bvh::parse_bvh;
     use rand::rngs::SmallRng;
     use rand::{Rng, SeedableRng};
+
+    #[test]
+    fn file_stems_cannot_leave_the_folder() {
+        assert_eq!(bvh_file_stem("subject"), "subject");
+        assert_eq!(bvh_file_stem("../../etc/passwd"), "______etc_passwd");
+        assert_eq!(bvh_file_stem(".hidden"), "_hidden");
+        assert_eq!(bvh_file_stem("a/b\\c"), "a_b_c");
+        assert_eq!(bvh_file_stem(""), "actor");
+        assert_eq!(bvh_file_stem("jugador-7_ñ"), "jugador-7_ñ");
+    }
 
     fn random_unit(rng: &mut SmallRng) -> Vector3<f64> {
         loop {

@@ -96,9 +96,7 @@ pub fn solve_project(project: &Project, clip: &ClipInfo) -> Result<Solution, Sol
 }
 
 /// Solves a validated project and then fits its in-betweens to 2D tracks in `frames` (the
-/// clip's video): see [`inbetween`]. `progress(done, total)` is called as frames are tracked
-/// and returns false to cancel. A span whose frames cannot be had keeps the interpolation
-/// (listed in the stats); the rest is still tracked.
+/// clip's video): see [`track_solution`].
 pub fn solve_project_tracked(
     project: &Project,
     clip: &ClipInfo,
@@ -107,6 +105,23 @@ pub fn solve_project_tracked(
     progress: &mut dyn FnMut(u64, u64) -> bool,
 ) -> Result<(Solution, TrackingStats), SolveError> {
     let mut solution = solve_project(project, clip)?;
+    let stats = track_solution(project, clip, &mut solution, frames, settings, progress)?;
+    Ok((solution, stats))
+}
+
+/// Fits the in-betweens of a solution (from [`solve_project`] on the same project) to 2D
+/// tracks in `frames`, the clip's video: see [`inbetween`]. `progress(done, total)` is called
+/// as frames are tracked and returns false to cancel ([`SolveError::Cancelled`]; the solution
+/// is then partly tracked). A span whose frames cannot be had keeps the interpolation (listed
+/// in the stats); the rest is still tracked.
+pub fn track_solution(
+    project: &Project,
+    clip: &ClipInfo,
+    solution: &mut Solution,
+    frames: &mut dyn GrayFrames,
+    settings: &InbetweenSettings,
+    progress: &mut dyn FnMut(u64, u64) -> bool,
+) -> Result<TrackingStats, SolveError> {
     let mut stats = TrackingStats::default();
     let actor_count = solution.actors.len() as u64;
     for (index, actor) in solution.actors.iter_mut().enumerate() {
@@ -137,5 +152,5 @@ pub fn solve_project_tracked(
         stats.inbetween_joint_frames += actor_stats.inbetween_joint_frames;
         stats.untracked_spans.extend(actor_stats.untracked_spans);
     }
-    Ok((solution, stats))
+    Ok(stats)
 }

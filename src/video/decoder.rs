@@ -322,8 +322,11 @@ impl VideoDecoder {
     /// Decodes frame `index`'s luminance, upright (for tracking).
     pub fn gray_frame(&mut self, index: u64) -> Result<GrayImage, VideoError> {
         let result = self.decode_native(index).and_then(|decoded| {
-            Self::convert(&mut self.gray_scaler, &decoded, Pixel::GRAY8, 1)
-                .map_err(|e| self.decode_error(index, format!("cannot convert: {e}")))
+            match luma_plane(&decoded) {
+                Some(plane) => plane,
+                None => Self::convert(&mut self.gray_scaler, &decoded, Pixel::GRAY8, 1),
+            }
+            .map_err(|e| self.decode_error(index, format!("cannot convert: {e}")))
         });
         match result {
             Ok((w, h, pixels)) => {
@@ -463,4 +466,43 @@ impl VideoDecoder {
         self.last_decoded = None;
         Ok(frames)
     }
+}
+
+/// Width, height and the tightly packed bytes of one image plane.
+type Plane = (u32, u32, Vec<u8>);
+
+/// The luma plane of an 8-bit YUV frame as it is (no scaling: the tracker is blind to the
+/// limited range's offset and gain), or None for other pixel formats, which go through
+/// swscale. Copying the plane is about 4 times faster than converting it.
+fn luma_plane(decoded: &frame::Video) -> Option<Result<Plane, ffmpeg::Error>> {
+    let planar_8bit = matches!(
+        decoded.format(),
+        Pixel::YUV420P
+            | Pixel::YUVJ420P
+            | Pixel::YUV422P
+            | Pixel::YUVJ422P
+            | Pixel::YUV444P
+            | Pixel::YUVJ444P
+            | Pixel::YUV440P
+            | Pixel::YUVJ440P
+            | Pixel::YUV411P
+            | Pixel::YUV410P
+            | Pixel::NV12
+            | Pixel::NV21
+    );
+    if !planar_8bit {
+        return None;
+    }
+    let (w, h) = (decoded.width() as usize, decoded.height() as usize);
+    let stride = decoded.stride(0);
+    let data = decoded.data(0);
+    let mut pixels = Vec::with_capacity(w * h);
+    for y in 0..h {
+        let start = y * stride;
+        let Some(row) = data.get(start..start + w) else {
+            return Some(Err(ffmpeg::Error::InvalidData));
+        };
+        pixels.extend_from_slice(row);
+    }
+    Some(Ok((w as u32, h as u32, pixels)))
 }
