@@ -249,3 +249,46 @@ fn the_help_panel_lists_the_shortcuts() {
     assert!(harness.query_by_label("Shortcuts").is_some());
     assert!(harness.query_by_label("undo / redo").is_some());
 }
+
+/// The demo opened in the window: once its video is open, the solver thread follows the full
+/// solve with the in-betweens tracked in the video, as `solve` does headless.
+#[test]
+fn the_window_tracks_the_inbetweens_in_the_video() {
+    use mocap_annotator::motion::JointOrigin;
+    let dir = tempfile::tempdir().unwrap();
+    let demo = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("assets/demo");
+    for file in ["balancing.mocap.json", "cam01.mp4"] {
+        std::fs::copy(demo.join(file), dir.path().join(file)).unwrap();
+    }
+    let path = dir.path().join("balancing.mocap.json");
+    let mut harness = Harness::builder()
+        .with_size([1400.0, 860.0])
+        .with_max_steps(60)
+        .wgpu()
+        .build_eframe(|cc| AnnotatorApp::new(cc, Some(&path)));
+    let tracked = |h: &Harness<'_, AnnotatorApp>| {
+        h.state().solution().is_some_and(|s| {
+            s.actors.iter().any(|a| {
+                a.traces
+                    .iter()
+                    .flatten()
+                    .any(|t| t.origin == JointOrigin::Tracked)
+            })
+        })
+    };
+    let deadline = std::time::Instant::now() + Duration::from_secs(120);
+    while !tracked(&harness) {
+        assert!(
+            std::time::Instant::now() < deadline,
+            "no tracked in-betweens within 2 minutes"
+        );
+        harness.step();
+        std::thread::sleep(Duration::from_millis(50));
+    }
+    assert!(harness.state().solve_error().is_none());
+    // Opening and solving changed nothing on disk.
+    assert_eq!(
+        std::fs::read(&path).unwrap(),
+        std::fs::read(demo.join("balancing.mocap.json")).unwrap()
+    );
+}

@@ -523,6 +523,10 @@ impl AnnotatorApp {
 
     /// Waits (tests only) until the solver has answered the newest request in full.
     pub fn wait_for_solver(&mut self, timeout: Duration) -> bool {
+        if self.solver.answered() {
+            // poll_solver took it already.
+            return true;
+        }
         let Some(reply) = self.solver.wait_last(timeout) else {
             return false;
         };

@@ -71,6 +71,8 @@ pub struct BackgroundSolver {
     wanted: Arc<AtomicU64>,
     /// The tracking's progress in thousandths, or [`NOT_TRACKING`].
     tracking: Arc<AtomicU64>,
+    /// The generation whose last answer was taken.
+    answered: u64,
 }
 
 type Notify = Box<dyn Fn() + Send>;
@@ -99,6 +101,7 @@ impl BackgroundSolver {
             busy,
             wanted,
             tracking,
+            answered: 0,
         }
     }
 
@@ -153,21 +156,34 @@ impl BackgroundSolver {
     }
 
     /// The answers that arrived for the newest generation (older ones are dropped).
-    pub fn replies(&self) -> Vec<SolveReply> {
+    pub fn replies(&mut self) -> Vec<SolveReply> {
         let wanted = self.wanted();
-        self.replies
+        let replies: Vec<SolveReply> = self
+            .replies
             .try_iter()
             .filter(|r| r.generation == wanted)
-            .collect()
+            .collect();
+        if replies.iter().any(|r| r.last) {
+            self.answered = wanted;
+        }
+        replies
+    }
+
+    /// Whether the last answer of the newest generation has been taken.
+    pub fn answered(&self) -> bool {
+        self.answered == self.wanted()
     }
 
     /// Waits up to `timeout` for the last answer of the newest generation (tests, tools).
-    pub fn wait_last(&self, timeout: Duration) -> Option<SolveReply> {
+    /// (Answers taken by [`Self::replies`] meanwhile are not given again: see
+    /// [`Self::answered`].)
+    pub fn wait_last(&mut self, timeout: Duration) -> Option<SolveReply> {
         let deadline = Instant::now() + timeout;
         loop {
             let left = deadline.checked_duration_since(Instant::now())?;
             let reply = self.replies.recv_timeout(left).ok()?;
             if reply.generation == self.wanted() && reply.last {
+                self.answered = reply.generation;
                 return Some(reply);
             }
         }

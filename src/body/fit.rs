@@ -23,7 +23,10 @@ use nalgebra::{Point2, Point3, Rotation3, Vector3};
 use thiserror::Error;
 
 use super::joint::Joint;
-use super::limits::{LIMIT_RESIDUALS, limit_residuals};
+use super::limits::{
+    LIMIT_RESIDUALS, Side, arm_limit_residuals, head_limit_residual, leg_limit_residuals,
+    limit_residuals, trunk_limit_residuals,
+};
 use super::skeleton::{ANKLE_HEIGHT_FRACTION, Bone, BoneLengths, Pose};
 use crate::geometry::PinholeCamera;
 use crate::geometry::epnp::{PnpIntrinsics, solve_pnp};
@@ -189,16 +192,227 @@ fn observation_residuals(
         joints[Joint::LeftAnkle.index()].z - ankle_height,
         joints[Joint::RightAnkle.index()].z - ankle_height,
     ];
-    let temperature = 0.002;
     let low = heights.iter().copied().fold(f64::INFINITY, f64::min);
     let soft_min = low
-        - temperature
+        - CONTACT_TEMPERATURE
             * heights
                 .iter()
-                .map(|h| (-(h - low) / temperature).exp())
+                .map(|h| (-(h - low) / CONTACT_TEMPERATURE).exp())
                 .sum::<f64>()
                 .ln();
-    out[4 * Joint::COUNT] = huber(soft_min / 0.03);
+    out[4 * Joint::COUNT] = huber(soft_min / CONTACT_SIGMA);
+}
+
+/// The soft minimum's temperature over the ankles' heights (m).
+const CONTACT_TEMPERATURE: f64 = 0.002;
+/// The contact residual's scale (m).
+const CONTACT_SIGMA: f64 = 0.03;
+
+/// Where the globals are in an observation block's local parameters: read from them
+/// (the bundle adjustment: 19 globals, then the pose), or fixed (a key-frame alone: the pose).
+#[derive(Debug, Clone, Copy)]
+enum Globals {
+    Free,
+    Fixed(BoneLengths, f64),
+}
+
+/// [`observation_residuals`] and, when `jacobian` is not empty, their derivatives (row-major)
+/// with respect to the block's local parameters, by the chain rule through the forward
+/// kinematics (each joint is the pelvis plus a sum of bones, each `length × direction`; the
+/// two rotation vectors' derivatives are taken by central differences of the rotation alone).
+/// The numeric Jacobian of the whole block took 146 evaluations of the body.
+fn observation_block(
+    local: &[f64],
+    globals: Globals,
+    observations: &KeyframeObservations,
+    out: &mut [f64],
+    jacobian: &mut [f64],
+) {
+    let (lengths, stature, pose_at) = match globals {
+        Globals::Free => (
+            lengths_from_parameters(&local[..GLOBAL_PARAMETERS]),
+            local[Bone::COUNT].exp(),
+            GLOBAL_PARAMETERS,
+        ),
+        Globals::Fixed(lengths, stature) => (lengths, stature, 0),
+    };
+    let pose_parameters = &local[pose_at..pose_at + POSE_PARAMETERS];
+    let pose = pose_from_parameters(pose_parameters);
+    observation_residuals(&pose, &lengths, stature, observations, out);
+    if jacobian.is_empty() {
+        return;
+    }
+    let k = local.len();
+    let m = observation_residual_count();
+    jacobian[..m * k].fill(0.0);
+
+    // d(joint)/d(parameter) for every joint: 3 rows of k.
+    let mut d_joint = vec![[0.0f64; 3]; Joint::COUNT * k];
+    let at = |joint: usize, parameter: usize| joint * k + parameter;
+    for joint in 0..Joint::COUNT {
+        for axis in 0..3 {
+            d_joint[at(joint, pose_at + axis)][axis] = 1.0;
+        }
+    }
+    // The derivatives of R(v)·a for the pelvis and chest rotation vectors.
+    let rotation_derivatives = |first: usize| -> [nalgebra::Matrix3<f64>; 3] {
+        let v = Vector3::new(
+            pose_parameters[first],
+            pose_parameters[first + 1],
+            pose_parameters[first + 2],
+        );
+        std::array::from_fn(|i| {
+            let h = 1e-6 * v[i].abs().max(1.0);
+            let mut plus = v;
+            plus[i] += h;
+            let mut minus = v;
+            minus[i] -= h;
+            (rotation_from_vector(&plus).into_inner() - rotation_from_vector(&minus).into_inner())
+                / (2.0 * h)
+        })
+    };
+    let d_pelvis = rotation_derivatives(3);
+    let d_chest = rotation_derivatives(6);
+    for bone in Bone::ALL {
+        let (parent, child) = bone.joints();
+        let (parent, child) = (parent.index(), child.index());
+        for parameter in 0..k {
+            d_joint[at(child, parameter)] = d_joint[at(parent, parameter)];
+        }
+        let length = lengths.get(bone);
+        let direction = pose.direction(bone);
+        let mut add = |parameter: usize, d: Vector3<f64>| {
+            let entry = &mut d_joint[at(child, parameter)];
+            for axis in 0..3 {
+                entry[axis] += d[axis];
+            }
+        };
+        if matches!(globals, Globals::Free) {
+            add(bone.index(), direction * length);
+        }
+        match bone {
+            Bone::LeftPelvis | Bone::RightPelvis => {
+                for (i, d) in d_pelvis.iter().enumerate() {
+                    add(pose_at + 3 + i, d * bone.rest_direction() * length);
+                }
+            }
+            Bone::Trunk => {
+                for (i, d) in d_chest.iter().enumerate() {
+                    add(pose_at + 6 + i, d * Vector3::z() * length);
+                }
+            }
+            _ => {
+                let offset = pose_at + direction_offset(bone);
+                let raw = Vector3::new(local[offset], local[offset + 1], local[offset + 2]);
+                let norm = raw.norm();
+                if norm > 1e-12 {
+                    // d(raw/|raw|) = (I − n·nᵀ)/|raw|.
+                    let projector = (nalgebra::Matrix3::identity()
+                        - direction * direction.transpose())
+                        * (length / norm);
+                    for i in 0..3 {
+                        add(offset + i, projector.column(i).into_owned());
+                    }
+                }
+            }
+        }
+    }
+    let d_of = |joint: usize, parameter: usize| -> Vector3<f64> {
+        let d = d_joint[at(joint, parameter)];
+        Vector3::new(d[0], d[1], d[2])
+    };
+
+    let joints = pose.joint_positions(&lengths);
+    let camera = &observations.camera;
+    let rotation = camera.rotation.matrix();
+    let row = |i: usize| -> Vector3<f64> { rotation.row(i).transpose() };
+    let (row_x, row_y, row_z) = (row(0), row(1), row(2));
+    for (i, observed) in observations.joints.iter().enumerate() {
+        let Some(observed) = observed else { continue };
+        let p = camera.point_in_camera(&joints[i]);
+        let (z, z_free) = if p.z > 0.05 {
+            (p.z, true)
+        } else {
+            (0.05, false)
+        };
+        let scale = camera.focal_px / (z * observed.sigma_px);
+        // du/dp_world and dv/dp_world.
+        let (du, dv) = if z_free {
+            (
+                (row_x - row_z * (p.x / z)) * scale,
+                (row_y - row_z * (p.y / z)) * scale,
+            )
+        } else {
+            (row_x * scale, row_y * scale)
+        };
+        for parameter in 0..k {
+            let d = d_of(i, parameter);
+            jacobian[(2 * i) * k + parameter] = du.dot(&d);
+            jacobian[(2 * i + 1) * k + parameter] = dv.dot(&d);
+        }
+        if let (Some(order), Some(bone)) = (observed.depth, Bone::ending_at(Joint::ALL[i])) {
+            let parent = bone.joints().0.index();
+            let parent_depth = camera.point_in_camera(&joints[parent]).z;
+            let difference = p.z - parent_depth;
+            let (violation, sign) = match order {
+                DepthOrder::Nearer => (difference + 0.02, 1.0),
+                DepthOrder::Farther => (0.02 - difference, -1.0),
+            };
+            let slope = smooth_hinge_slope(violation / 0.02) * sign / 0.02;
+            if slope != 0.0 {
+                let r = 2 * Joint::COUNT + i;
+                for parameter in 0..k {
+                    let d = d_of(i, parameter) - d_of(parent, parameter);
+                    jacobian[r * k + parameter] = slope * row_z.dot(&d);
+                }
+            }
+        }
+    }
+    for (i, joint) in joints.iter().enumerate() {
+        let slope = -smooth_hinge_slope(-joint.z / 0.01) / 0.01;
+        if slope != 0.0 {
+            let r = 3 * Joint::COUNT + i;
+            for parameter in 0..k {
+                jacobian[r * k + parameter] = slope * d_joint[at(i, parameter)][2];
+            }
+        }
+    }
+    // The ankle contact: a soft minimum of the two ankles' heights, Huber-robust.
+    let ankle_height = ANKLE_HEIGHT_FRACTION * stature;
+    let ankles = [Joint::LeftAnkle.index(), Joint::RightAnkle.index()];
+    let heights = ankles.map(|a| joints[a].z - ankle_height);
+    let low = heights[0].min(heights[1]);
+    let weights = heights.map(|h| (-(h - low) / CONTACT_TEMPERATURE).exp());
+    let total: f64 = weights.iter().sum();
+    let soft_min = low - CONTACT_TEMPERATURE * total.ln();
+    let slope = huber_slope(soft_min / CONTACT_SIGMA) / CONTACT_SIGMA;
+    let r = 4 * Joint::COUNT;
+    for parameter in 0..k {
+        jacobian[r * k + parameter] = slope
+            * ankles
+                .iter()
+                .zip(weights)
+                .map(|(a, w)| w / total * d_joint[at(*a, parameter)][2])
+                .sum::<f64>();
+    }
+    if matches!(globals, Globals::Free) {
+        // d(ankle height)/d(ln stature) = ankle height.
+        jacobian[r * k + Bone::COUNT] -= slope * ankle_height;
+    }
+}
+
+/// The derivative of [`smooth_hinge`].
+fn smooth_hinge_slope(x: f64) -> f64 {
+    x.clamp(0.0, 1.0)
+}
+
+/// The derivative of [`huber`].
+fn huber_slope(r: f64) -> f64 {
+    if r.abs() <= HUBER_K {
+        1.0
+    } else {
+        HUBER_K / (2.0 * HUBER_K * r.abs() - HUBER_K * HUBER_K).sqrt()
+    }
 }
 
 /// max(0, x) with its corner rounded (quadratic over 0..1, then linear): 0 inside the
@@ -217,13 +431,14 @@ pub(crate) fn smooth_hinge(x: f64) -> f64 {
 
 /// Quadratic cost up to 3σ, linear beyond.
 fn huber(r: f64) -> f64 {
-    const K: f64 = 3.0;
-    if r.abs() <= K {
+    if r.abs() <= HUBER_K {
         r
     } else {
-        r.signum() * (2.0 * K * r.abs() - K * K).sqrt()
+        r.signum() * (2.0 * HUBER_K * r.abs() - HUBER_K * HUBER_K).sqrt()
     }
 }
+
+const HUBER_K: f64 = 3.0;
 
 /// Standard deviation of ln(bone length) around the default proportions of the stature.
 const PROPORTION_SIGMA: f64 = 0.15;
@@ -252,7 +467,8 @@ fn length_prior_residuals(global: &[f64], settings: &FitSettings, out: &mut [f64
 
 const LENGTH_PRIOR_RESIDUALS: usize = Bone::COUNT + 8 + 1;
 
-/// Limits and the unit-direction gauge (pose only).
+/// Limits and the unit-direction gauge (pose only), in one piece: the cost breakdown's
+/// reference; the solver evaluates the same residuals split by [`add_pose_only_blocks`].
 fn pose_only_residuals(p: &[f64], out: &mut [f64]) {
     let pose = pose_from_parameters(p);
     limit_residuals(&pose, &mut out[..LIMIT_RESIDUALS]);
@@ -261,13 +477,7 @@ fn pose_only_residuals(p: &[f64], out: &mut [f64]) {
     out[POSE_ONLY_RESIDUALS - 3] = angle_between_deg(&pose.pelvis, &pose.chest) / SPINE_SIGMA_DEG;
     // The clavicles stay near their rest direction in the chest (they move ±20° or so).
     for (slot, bone) in [(2, Bone::LeftClavicle), (1, Bone::RightClavicle)] {
-        let in_chest = pose.chest.inverse() * pose.direction(bone);
-        let rest = bone.rest_direction();
-        let angle = in_chest
-            .cross(&rest)
-            .norm()
-            .atan2(in_chest.dot(&rest))
-            .to_degrees();
+        let angle = clavicle_angle_deg(&pose.chest, &pose.direction(bone), bone);
         out[POSE_ONLY_RESIDUALS - slot] = angle / CLAVICLE_SIGMA_DEG;
     }
     for i in 0..15 {
@@ -280,6 +490,104 @@ const POSE_ONLY_RESIDUALS: usize = LIMIT_RESIDUALS + 15 + 3;
 const CLAVICLE_SIGMA_DEG: f64 = 20.0;
 const SPINE_SIGMA_DEG: f64 = 30.0;
 
+/// Where a bone's free direction sits in a pose's parameters.
+fn direction_offset(bone: Bone) -> usize {
+    9 + 3 * Bone::FREE.iter().position(|b| *b == bone).unwrap_or(0)
+}
+
+/// A free direction read from local parameters: normalized, as [`pose_from_parameters`]
+/// does, and its gauge residual.
+fn direction_and_gauge(p: &[f64]) -> (Vector3<f64>, f64) {
+    let d = Vector3::new(p[0], p[1], p[2]);
+    let unit = d.try_normalize(1e-12).unwrap_or_else(|| -Vector3::z());
+    (unit, (d.norm() - 1.0) * 10.0)
+}
+
+/// The residuals of [`pose_only_residuals`] as separate blocks, each reading only the bones
+/// it judges: the trunk (pelvis and chest), the head, each clavicle, each arm, each leg.
+/// The same sum of squares, but each block's numeric Jacobian perturbs 6 to 12 parameters
+/// instead of the pose's 54 (measured: the single block was 38 % of the fit's time).
+fn add_pose_only_blocks(problem: &mut LeastSquaresProblem<'_>, offset: usize) {
+    let rotation = |p: &[f64]| rotation_from_vector(&Vector3::new(p[0], p[1], p[2]));
+    let with_directions = |first: Vec<usize>, bones: &[Bone]| {
+        let mut indices: Vec<usize> = first.iter().map(|i| offset + i).collect();
+        for bone in bones {
+            let d = offset + direction_offset(*bone);
+            indices.extend(d..d + 3);
+        }
+        indices
+    };
+    problem.add_block(with_directions((3..9).collect(), &[]), 4, move |p, r| {
+        let (pelvis, chest) = (rotation(&p[0..3]), rotation(&p[3..6]));
+        r[..3].copy_from_slice(&trunk_limit_residuals(&pelvis, &chest));
+        // A weak prior that the spine is not bent or twisted (the trunk's length is
+        // otherwise free to slide the neck along its line of sight).
+        r[3] = angle_between_deg(&pelvis, &chest) / SPINE_SIGMA_DEG;
+    });
+    problem.add_block(
+        with_directions((6..9).collect(), &[Bone::Head]),
+        2,
+        move |p, r| {
+            let (head, gauge) = direction_and_gauge(&p[3..6]);
+            r[0] = head_limit_residual(&rotation(&p[0..3]), &head);
+            r[1] = gauge;
+        },
+    );
+    // The clavicles stay near their rest direction in the chest (they move ±20° or so).
+    for bone in [Bone::LeftClavicle, Bone::RightClavicle] {
+        problem.add_block(
+            with_directions((6..9).collect(), &[bone]),
+            2,
+            move |p, r| {
+                let (clavicle, gauge) = direction_and_gauge(&p[3..6]);
+                r[0] =
+                    clavicle_angle_deg(&rotation(&p[0..3]), &clavicle, bone) / CLAVICLE_SIGMA_DEG;
+                r[1] = gauge;
+            },
+        );
+    }
+    for side in [Side::Left, Side::Right] {
+        let arm = side.arm();
+        problem.add_block(with_directions((6..9).collect(), &arm), 6, move |p, r| {
+            let (upper, g0) = direction_and_gauge(&p[3..6]);
+            let (fore, g1) = direction_and_gauge(&p[6..9]);
+            let (hand, g2) = direction_and_gauge(&p[9..12]);
+            r[..3].copy_from_slice(&arm_limit_residuals(
+                &rotation(&p[0..3]),
+                &upper,
+                &fore,
+                &hand,
+            ));
+            r[3..].copy_from_slice(&[g0, g1, g2]);
+        });
+        let leg = side.leg();
+        problem.add_block(with_directions((3..6).collect(), &leg), 8, move |p, r| {
+            let (thigh, g0) = direction_and_gauge(&p[3..6]);
+            let (shank, g1) = direction_and_gauge(&p[6..9]);
+            let (foot, g2) = direction_and_gauge(&p[9..12]);
+            r[..5].copy_from_slice(&leg_limit_residuals(
+                side,
+                &rotation(&p[0..3]),
+                &thigh,
+                &shank,
+                &foot,
+            ));
+            r[5..].copy_from_slice(&[g0, g1, g2]);
+        });
+    }
+}
+
+/// The angle between a clavicle's direction in the chest frame and its rest direction.
+fn clavicle_angle_deg(chest: &Rotation3<f64>, clavicle: &Vector3<f64>, bone: Bone) -> f64 {
+    let in_chest = chest.inverse() * clavicle;
+    let rest = bone.rest_direction();
+    in_chest
+        .cross(&rest)
+        .norm()
+        .atan2(in_chest.dot(&rest))
+        .to_degrees()
+}
+
 /// Adds one key-frame's residual blocks; its pose parameters start at `offset`, the globals
 /// at 0 (or are fixed to `fixed_global` when that is given).
 fn add_keyframe_blocks<'a>(
@@ -289,42 +597,23 @@ fn add_keyframe_blocks<'a>(
     fixed_global: Option<&'a [f64]>,
 ) {
     let pose_indices: Vec<usize> = (offset..offset + POSE_PARAMETERS).collect();
-    match fixed_global {
+    let (indices, globals) = match fixed_global {
         None => {
             let mut indices: Vec<usize> = (0..GLOBAL_PARAMETERS).collect();
             indices.extend(&pose_indices);
-            problem.add_block(indices, observation_residual_count(), move |p, r| {
-                let (global, local) = p.split_at(GLOBAL_PARAMETERS);
-                let lengths = lengths_from_parameters(global);
-                let stature = global[Bone::COUNT].exp();
-                observation_residuals(
-                    &pose_from_parameters(local),
-                    &lengths,
-                    stature,
-                    observations,
-                    r,
-                )
-            });
+            (indices, Globals::Free)
         }
-        Some(global) => {
-            let lengths = lengths_from_parameters(global);
-            let stature = global[Bone::COUNT].exp();
-            problem.add_block(
-                pose_indices.clone(),
-                observation_residual_count(),
-                move |p, r| {
-                    observation_residuals(
-                        &pose_from_parameters(p),
-                        &lengths,
-                        stature,
-                        observations,
-                        r,
-                    )
-                },
-            );
-        }
-    }
-    problem.add_block(pose_indices, POSE_ONLY_RESIDUALS, pose_only_residuals);
+        Some(global) => (
+            pose_indices,
+            Globals::Fixed(lengths_from_parameters(global), global[Bone::COUNT].exp()),
+        ),
+    };
+    problem.add_block_with_jacobian(
+        indices,
+        observation_residual_count(),
+        move |p, r, jacobian| observation_block(p, globals, observations, r, jacobian),
+    );
+    add_pose_only_blocks(problem, offset);
 }
 
 /// Places a bone's child on its ray at the bone's length from `parent`: the two mirror
@@ -1001,6 +1290,109 @@ pub fn refit_keyframe(
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn the_split_pose_blocks_cost_what_the_single_block_costs() {
+        use rand::rngs::SmallRng;
+        use rand::{Rng, SeedableRng};
+        let mut rng = SmallRng::seed_from_u64(7);
+        for _ in 0..200 {
+            let mut p = [0.0; POSE_PARAMETERS];
+            for (i, v) in p.iter_mut().enumerate() {
+                // Rotation vectors up to ~2 rad; directions not quite unit (the gauge).
+                *v = if i < 9 {
+                    rng.random_range(-1.2..1.2)
+                } else {
+                    rng.random_range(-1.0..1.0)
+                };
+            }
+            let mut whole = [0.0; POSE_ONLY_RESIDUALS];
+            pose_only_residuals(&p, &mut whole);
+            let expected: f64 = whole.iter().map(|r| r * r).sum();
+            let mut problem = LeastSquaresProblem::new(POSE_PARAMETERS);
+            add_pose_only_blocks(&mut problem, 0);
+            let split = problem.cost(&p);
+            assert!(
+                (split - expected).abs() <= 1e-9 * expected.max(1.0),
+                "{split} against {expected}"
+            );
+        }
+    }
+
+    #[test]
+    fn the_observation_jacobian_matches_central_differences() {
+        use rand::rngs::SmallRng;
+        use rand::{Rng, SeedableRng};
+        let mut rng = SmallRng::seed_from_u64(11);
+        let lengths = BoneLengths::for_stature(1.75);
+        let mut checked_rows = 0;
+        for (k, truth) in synthetic_poses(&lengths).iter().enumerate() {
+            let observations = observe(truth, &lengths, k as u64, true);
+            // Away from the truth: the hints, the floor and the contact all active somewhere.
+            let mut pose_parameters = [0.0; POSE_PARAMETERS];
+            pose_to_parameters(truth, &mut pose_parameters);
+            for v in pose_parameters.iter_mut() {
+                *v += rng.random_range(-0.15..0.15);
+            }
+            pose_parameters[2] -= 0.05 * k as f64;
+            let global: Vec<f64> = global_parameters(&lengths, 1.75)
+                .iter()
+                .map(|g| g + rng.random_range(-0.1..0.1))
+                .collect();
+            for globals in [
+                Globals::Free,
+                Globals::Fixed(lengths_from_parameters(&global), global[Bone::COUNT].exp()),
+            ] {
+                let mut local: Vec<f64> = match globals {
+                    Globals::Free => global.clone(),
+                    Globals::Fixed(..) => Vec::new(),
+                };
+                local.extend_from_slice(&pose_parameters);
+                let (m, n) = (observation_residual_count(), local.len());
+                let mut residuals = vec![0.0; m];
+                let mut analytic = vec![0.0; m * n];
+                observation_block(
+                    &local,
+                    globals,
+                    &observations,
+                    &mut residuals,
+                    &mut analytic,
+                );
+                let mut plus = vec![0.0; m];
+                let mut minus = vec![0.0; m];
+                let mut numeric = vec![0.0; m * n];
+                for j in 0..n {
+                    let h = 1e-6 * local[j].abs().max(1.0);
+                    let mut x = local.clone();
+                    x[j] += h;
+                    observation_block(&x, globals, &observations, &mut plus, &mut []);
+                    x[j] -= 2.0 * h;
+                    observation_block(&x, globals, &observations, &mut minus, &mut []);
+                    for i in 0..m {
+                        numeric[i * n + j] = (plus[i] - minus[i]) / (2.0 * h);
+                    }
+                }
+                for i in 0..m {
+                    let row = |v: &[f64]| v[i * n..(i + 1) * n].to_vec();
+                    let (a, b) = (row(&analytic), row(&numeric));
+                    let scale = b.iter().fold(1e-3_f64, |s, v| s.max(v.abs()));
+                    for j in 0..n {
+                        assert!(
+                            (a[j] - b[j]).abs() <= 1e-4 * scale,
+                            "pose {k}, {globals:?}, residual {i}, parameter {j}: {} against {}",
+                            a[j],
+                            b[j]
+                        );
+                    }
+                    if b.iter().any(|v| *v != 0.0) {
+                        checked_rows += 1;
+                    }
+                }
+            }
+        }
+        // Reprojections, and some hints, floor and contact rows among them.
+        assert!(checked_rows > 16 * 38, "{checked_rows}");
+    }
 
     /// A camera 8 m away, 15° above, looking at the origin.
     fn camera() -> PinholeCamera {

@@ -42,88 +42,131 @@ pub fn swing(from: &Vector3<f64>, to: &Vector3<f64>) -> Rotation3<f64> {
     })
 }
 
-/// Writes the [`LIMIT_RESIDUALS`] joint-limit residuals of a pose into `out`.
+/// Writes the [`LIMIT_RESIDUALS`] joint-limit residuals of a pose into `out`: the trunk's
+/// 3, the head's 1, each arm's 3 (left, right) and each leg's 5 (left, right). The fit
+/// evaluates the parts separately (each reads only its own bones, which keeps its numeric
+/// Jacobians cheap).
 pub fn limit_residuals(pose: &Pose, out: &mut [f64]) {
-    let pelvis_inverse = pose.pelvis.inverse();
-    let chest_inverse = pose.chest.inverse();
-    let mut k = 0;
-    let mut push = |value: f64, out: &mut [f64]| {
-        if k < out.len() {
-            out[k] = value;
-        }
-        k += 1;
-    };
+    let mut all = [0.0; LIMIT_RESIDUALS];
+    all[0..3].copy_from_slice(&trunk_limit_residuals(&pose.pelvis, &pose.chest));
+    all[3] = head_limit_residual(&pose.chest, &pose.direction(Bone::Head));
+    for (slot, side) in [(4, Side::Left), (7, Side::Right)] {
+        let [upper, fore, hand] = side.arm();
+        all[slot..slot + 3].copy_from_slice(&arm_limit_residuals(
+            &pose.chest,
+            &pose.direction(upper),
+            &pose.direction(fore),
+            &pose.direction(hand),
+        ));
+    }
+    for (slot, side) in [(10, Side::Left), (15, Side::Right)] {
+        let [thigh, shank, foot] = side.leg();
+        all[slot..slot + 5].copy_from_slice(&leg_limit_residuals(
+            side,
+            &pose.pelvis,
+            &pose.direction(thigh),
+            &pose.direction(shank),
+            &pose.direction(foot),
+        ));
+    }
+    let n = out.len().min(LIMIT_RESIDUALS);
+    out[..n].copy_from_slice(&all[..n]);
+}
 
-    // Trunk: chest in the pelvis frame.
-    let relative = pelvis_inverse * pose.chest;
+/// The actor's left or right.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Side {
+    Left,
+    Right,
+}
+
+impl Side {
+    /// Upper arm, forearm and hand.
+    pub const fn arm(self) -> [Bone; 3] {
+        match self {
+            Side::Left => [Bone::LeftUpperArm, Bone::LeftForearm, Bone::LeftHand],
+            Side::Right => [Bone::RightUpperArm, Bone::RightForearm, Bone::RightHand],
+        }
+    }
+
+    /// Thigh, shank and foot.
+    pub const fn leg(self) -> [Bone; 3] {
+        match self {
+            Side::Left => [Bone::LeftThigh, Bone::LeftShank, Bone::LeftFoot],
+            Side::Right => [Bone::RightThigh, Bone::RightShank, Bone::RightFoot],
+        }
+    }
+
+    /// Outward along the pelvis's x axis: −1 on the left, +1 on the right.
+    const fn outward(self) -> f64 {
+        match self {
+            Side::Left => -1.0,
+            Side::Right => 1.0,
+        }
+    }
+}
+
+/// The trunk's flexion, lateral bending and axial rotation: the chest in the pelvis frame.
+pub fn trunk_limit_residuals(pelvis: &Rotation3<f64>, chest: &Rotation3<f64>) -> [f64; 3] {
+    let relative = pelvis.inverse() * chest;
     let trunk_axis = relative * Vector3::z();
     let flexion = trunk_axis.y.atan2(trunk_axis.z).to_degrees();
     let lateral = trunk_axis.x.atan2(trunk_axis.z).to_degrees();
     let chest_right = relative * Vector3::x();
     let twist = chest_right.y.atan2(chest_right.x).to_degrees();
-    push(outside(flexion, -30.0, 90.0), out);
-    push(outside(lateral, -40.0, 40.0), out);
-    push(outside(twist, -50.0, 50.0), out);
+    [
+        outside(flexion, -30.0, 90.0),
+        outside(lateral, -40.0, 40.0),
+        outside(twist, -50.0, 50.0),
+    ]
+}
 
-    // Head: within 70° of the chest's axis.
-    let head = chest_inverse * pose.direction(Bone::Head);
-    push(outside(angle_deg(&head, &Vector3::z()), 0.0, 70.0), out);
+/// The head within 70° of the chest's axis.
+pub fn head_limit_residual(chest: &Rotation3<f64>, head: &Vector3<f64>) -> f64 {
+    let head = chest.inverse() * head;
+    outside(angle_deg(&head, &Vector3::z()), 0.0, 70.0)
+}
 
-    for (upper, fore, hand) in [
-        (Bone::LeftUpperArm, Bone::LeftForearm, Bone::LeftHand),
-        (Bone::RightUpperArm, Bone::RightForearm, Bone::RightHand),
-    ] {
-        // Shoulder: not more than 60° behind the frontal plane.
-        let arm = chest_inverse * pose.direction(upper);
-        let behind = (-arm.y).clamp(-1.0, 1.0).asin().to_degrees();
-        push(outside(behind, -90.0, 60.0), out);
-        push(
-            outside(
-                angle_deg(&pose.direction(upper), &pose.direction(fore)),
-                0.0,
-                155.0,
-            ),
-            out,
-        );
-        push(
-            outside(
-                angle_deg(&pose.direction(fore), &pose.direction(hand)),
-                0.0,
-                80.0,
-            ),
-            out,
-        );
-    }
+/// One arm from its bones' world directions: the shoulder not more than 60° behind the
+/// frontal plane, the elbow's flexion up to 155°, the wrist's bend up to 80°.
+pub fn arm_limit_residuals(
+    chest: &Rotation3<f64>,
+    upper: &Vector3<f64>,
+    fore: &Vector3<f64>,
+    hand: &Vector3<f64>,
+) -> [f64; 3] {
+    let arm = chest.inverse() * upper;
+    let behind = (-arm.y).clamp(-1.0, 1.0).asin().to_degrees();
+    [
+        outside(behind, -90.0, 60.0),
+        outside(angle_deg(upper, fore), 0.0, 155.0),
+        outside(angle_deg(fore, hand), 0.0, 80.0),
+    ]
+}
 
-    for (side, thigh, shank, foot) in [
-        (-1.0, Bone::LeftThigh, Bone::LeftShank, Bone::LeftFoot),
-        (1.0, Bone::RightThigh, Bone::RightShank, Bone::RightFoot),
-    ] {
-        // Hip: thigh in the pelvis frame; outward is −x on the left, +x on the right.
-        let t = pelvis_inverse * pose.direction(thigh);
-        let hip_flexion = t.y.atan2(-t.z).to_degrees();
-        let abduction = (side * t.x).clamp(-1.0, 1.0).asin().to_degrees();
-        push(outside(hip_flexion, -30.0, 130.0), out);
-        push(outside(abduction, -30.0, 50.0), out);
-        // Knee: flexion up to 150°, and the shank may not swing forward of the thigh (in the
-        // thigh frame carried from the pelvis) by more than 10°.
-        let thigh_world = pose.direction(thigh);
-        let shank_world = pose.direction(shank);
-        push(
-            outside(angle_deg(&thigh_world, &shank_world), 0.0, 150.0),
-            out,
-        );
-        let thigh_frame = pose.pelvis * swing(&-Vector3::z(), &t);
-        let shank_in_thigh = thigh_frame.inverse() * shank_world;
-        let forward = shank_in_thigh.y.clamp(-1.0, 1.0).asin().to_degrees();
-        push(outside(forward, -90.0, 10.0), out);
-        // Ankle: between 45° and 150° from the shank.
-        push(
-            outside(angle_deg(&shank_world, &pose.direction(foot)), 45.0, 150.0),
-            out,
-        );
-    }
-    debug_assert_eq!(k, LIMIT_RESIDUALS);
+/// One leg from its bones' world directions: the hip's flexion and abduction (the thigh in
+/// the pelvis frame), the knee's flexion up to 150° and no hyperextension beyond 10° (the
+/// shank in the thigh frame carried from the pelvis), the ankle between 45° and 150°.
+pub fn leg_limit_residuals(
+    side: Side,
+    pelvis: &Rotation3<f64>,
+    thigh: &Vector3<f64>,
+    shank: &Vector3<f64>,
+    foot: &Vector3<f64>,
+) -> [f64; 5] {
+    let t = pelvis.inverse() * thigh;
+    let hip_flexion = t.y.atan2(-t.z).to_degrees();
+    let abduction = (side.outward() * t.x).clamp(-1.0, 1.0).asin().to_degrees();
+    let thigh_frame = pelvis * swing(&-Vector3::z(), &t);
+    let shank_in_thigh = thigh_frame.inverse() * shank;
+    let forward = shank_in_thigh.y.clamp(-1.0, 1.0).asin().to_degrees();
+    [
+        outside(hip_flexion, -30.0, 130.0),
+        outside(abduction, -30.0, 50.0),
+        outside(angle_deg(thigh, shank), 0.0, 150.0),
+        outside(forward, -90.0, 10.0),
+        outside(angle_deg(shank, foot), 45.0, 150.0),
+    ]
 }
 
 #[cfg(test)]

@@ -1,18 +1,21 @@
 //! A small Levenberg–Marquardt solver for problems made of residual blocks (in the manner of
 //! Ceres): each block reads a few parameters and writes a few residuals, its Jacobian is taken
-//! by central differences, and the normal equations `(JᵀJ + λ·D) δ = −Jᵀr` are accumulated
+//! by central differences (or given by the block, when it knows it), and the normal equations `(JᵀJ + λ·D) δ = −Jᵀr` are accumulated
 //! block by block (Marquardt 1963, with Nielsen's damping update). Used by the camera
 //! calibration and, later, the body fit.
 
 use nalgebra::{DMatrix, DVector};
 
 type Evaluate<'a> = Box<dyn Fn(&[f64], &mut [f64]) + 'a>;
+type EvaluateWithJacobian<'a> = Box<dyn Fn(&[f64], &mut [f64], &mut [f64]) + 'a>;
 
 /// One group of residuals and the parameters it depends on.
 struct ResidualBlock<'a> {
     parameters: Vec<usize>,
     residual_count: usize,
     evaluate: Evaluate<'a>,
+    /// Residuals and the Jacobian (row-major) together, when the block gives them.
+    analytic: Option<EvaluateWithJacobian<'a>>,
 }
 
 /// A sum of squared residual blocks over a parameter vector.
@@ -80,6 +83,26 @@ impl<'a> LeastSquaresProblem<'a> {
             parameters,
             residual_count,
             evaluate: Box::new(evaluate),
+            analytic: None,
+        });
+    }
+
+    /// Adds a block that gives its Jacobian: `evaluate(local_parameters, residuals, jacobian)`
+    /// writes the residuals and, when `jacobian` is not empty, their derivatives (row-major,
+    /// `residual_count × parameters.len()`, every entry written).
+    pub fn add_block_with_jacobian(
+        &mut self,
+        parameters: Vec<usize>,
+        residual_count: usize,
+        evaluate: impl Fn(&[f64], &mut [f64], &mut [f64]) + Clone + 'a,
+    ) {
+        debug_assert!(parameters.iter().all(|&p| p < self.parameter_count));
+        let residuals_only = evaluate.clone();
+        self.blocks.push(ResidualBlock {
+            parameters,
+            residual_count,
+            evaluate: Box::new(move |p, r| residuals_only(p, r, &mut [])),
+            analytic: Some(Box::new(evaluate)),
         });
     }
 
@@ -200,9 +223,17 @@ impl<'a> LeastSquaresProblem<'a> {
         scratch.local.extend(block.parameters.iter().map(|&p| x[p]));
         scratch.residuals.clear();
         scratch.residuals.resize(m, 0.0);
-        (block.evaluate)(&scratch.local, &mut scratch.residuals);
         scratch.jacobian.clear();
         scratch.jacobian.resize(m * k, 0.0);
+        if let Some(analytic) = &block.analytic {
+            analytic(
+                &scratch.local,
+                &mut scratch.residuals,
+                &mut scratch.jacobian,
+            );
+            return;
+        }
+        (block.evaluate)(&scratch.local, &mut scratch.residuals);
         scratch.plus.resize(m, 0.0);
         scratch.minus.resize(m, 0.0);
         for j in 0..k {
@@ -365,13 +396,18 @@ struct Scratch {
 impl Scratch {
     /// JᵀJ and Jᵀr of the block whose Jacobian and residuals were just computed (a matrix
     /// product, so that nalgebra's blocked multiplication does the work).
+    /// Rows of the Jacobian that are all zero (an inactive penalty, an unmarked joint's
+    /// reprojection) add nothing and are left out.
     fn products(&self, block: &ResidualBlock<'_>) -> (DMatrix<f64>, DVector<f64>) {
         let m = block.residual_count;
         let k = block.parameters.len();
-        let jacobian = DMatrix::from_row_slice(m, k, &self.jacobian);
-        let residuals = DVector::from_column_slice(&self.residuals);
-        let jt = jacobian.transpose();
-        (&jt * &jacobian, jt * residuals)
+        let rows: Vec<usize> = (0..m)
+            .filter(|&i| self.jacobian[i * k..(i + 1) * k].iter().any(|v| *v != 0.0))
+            .collect();
+        // Jᵀ stored directly: column i of jt is row rows[i] of J.
+        let jt = DMatrix::from_fn(k, rows.len(), |a, i| self.jacobian[rows[i] * k + a]);
+        let residuals = DVector::from_iterator(rows.len(), rows.iter().map(|&i| self.residuals[i]));
+        (&jt * jt.transpose(), jt * residuals)
     }
 }
 
