@@ -17,7 +17,7 @@ use mocap_annotator::export::{
 use mocap_annotator::motion::{InbetweenSettings, Solution, solve_project, solve_project_tracked};
 use mocap_annotator::project::load_project;
 use mocap_annotator::project::{ClipInfo, Project};
-use mocap_annotator::video::FrameSource;
+use mocap_annotator::video::GrayReadAhead;
 
 #[derive(Parser, Debug)]
 #[command(
@@ -266,7 +266,7 @@ fn solve_with_video(
     let Some(video) = video else {
         return Ok(solve_project(project, clip)?);
     };
-    let mut frames = match FrameSource::open(&video, clip.fps) {
+    let mut frames = match GrayReadAhead::open(&video, clip.fps) {
         Ok(frames) => frames,
         Err(error) => {
             eprintln!(

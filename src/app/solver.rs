@@ -17,7 +17,7 @@ use std::time::{Duration, Instant};
 use crate::motion::incremental::refit_edited_keyframe;
 use crate::motion::{InbetweenSettings, Solution, SolveError, solve_project, track_solution};
 use crate::project::{ClipInfo, Project};
-use crate::video::FrameSource;
+use crate::video::GrayReadAhead;
 
 use super::document::EditScope;
 
@@ -214,7 +214,7 @@ fn run(requests: Receiver<Request>, replies: Sender<SolveReply>, notify: Notify,
         tracking,
     } = shared;
     // The video stays open from one request to the next.
-    let mut source: Option<(PathBuf, FrameSource)> = None;
+    let mut source: Option<(PathBuf, GrayReadAhead)> = None;
     while let Ok(mut request) = requests.recv() {
         // Only the newest request matters.
         loop {
@@ -261,7 +261,7 @@ fn run(requests: Receiver<Request>, replies: Sender<SolveReply>, notify: Notify,
         let frames = match (&result, &request.video) {
             (Ok(solution), Some(path)) if !solution.actors.is_empty() => {
                 if source.as_ref().is_none_or(|(open, _)| open != path) {
-                    source = FrameSource::open(path, request.clip.fps)
+                    source = GrayReadAhead::open(path, request.clip.fps)
                         .ok()
                         .map(|s| (path.clone(), s));
                 }

@@ -305,13 +305,18 @@ pub fn track_inbetweens(
                 }
             };
             let made = gray.and_then(|gray| {
-                let pyramid =
-                    Pyramid::new(&gray, window, tracker.pyramid_levels()).ok_or_else(|| {
-                        format!(
-                            "the frame ({}x{}) does not hold the actor's part of the image",
-                            gray.width, gray.height
-                        )
-                    })?;
+                let pyramid = Pyramid::from_level(
+                    &gray,
+                    window,
+                    tracker.pyramid_levels(),
+                    tracker.finest_level,
+                )
+                .ok_or_else(|| {
+                    format!(
+                        "the frame ({}x{}) does not hold the actor's part of the image",
+                        gray.width, gray.height
+                    )
+                })?;
                 Ok((gray, pyramid))
             });
             let (gray, pyramid) = match made {

@@ -108,25 +108,42 @@ impl Level {
         top * (1.0 - fy) + bottom * fy
     }
 
+    /// The bilinear samples at `(x + dx, y + dy)` for dx, dy in −radius..=radius, row by row,
+    /// when all of them lie inside the level (then they share one set of weights, and no
+    /// sample needs clamping); None near the border, where [`Level::sample`] clamps.
+    fn grid(&self, x: f64, y: f64, radius: i32) -> Option<Vec<f32>> {
+        let r = f64::from(radius);
+        if !(x - r >= 0.0
+            && y - r >= 0.0
+            && x + r + 1.0 <= (self.width - 1) as f64
+            && y + r + 1.0 <= (self.height - 1) as f64)
+        {
+            return None;
+        }
+        let (xf, yf) = (x.floor(), y.floor());
+        let (fx, fy) = ((x - xf) as f32, (y - yf) as f32);
+        let side = (2 * radius + 1) as usize;
+        let (x0, y0) = ((xf - r) as usize, (yf - r) as usize);
+        let mut out = Vec::with_capacity(side * side);
+        for row in 0..side {
+            let top = &self.values[(y0 + row) * self.width + x0..][..side + 1];
+            let bottom = &self.values[(y0 + row + 1) * self.width + x0..][..side + 1];
+            out.extend(top.windows(2).zip(bottom.windows(2)).map(|(t, b)| {
+                let upper = t[0] * (1.0 - fx) + t[1] * fx;
+                let lower = b[0] * (1.0 - fx) + b[1] * fx;
+                upper * (1.0 - fy) + lower * fy
+            }));
+        }
+        Some(out)
+    }
+
     /// The next level: a [1 2 1]/4 blur in each direction, then every second pixel.
     fn halved(&self) -> Level {
-        let (w, h) = (self.width.div_ceil(2), self.height.div_ceil(2));
-        let at = |x: isize, y: isize| {
-            let x = x.clamp(0, self.width as isize - 1) as usize;
-            let y = y.clamp(0, self.height as isize - 1) as usize;
-            self.values[y * self.width + x]
-        };
-        let mut values = Vec::with_capacity(w * h);
-        for y in 0..h as isize {
-            for x in 0..w as isize {
-                let (sx, sy) = (2 * x, 2 * y);
-                let row = |yy: isize| at(sx - 1, yy) + 2.0 * at(sx, yy) + at(sx + 1, yy);
-                values.push((row(sy - 1) + 2.0 * row(sy) + row(sy + 1)) / 16.0);
-            }
-        }
+        let (width, height, values) =
+            halve(&self.values, self.width, (0, 0), (self.width, self.height));
         Level {
-            width: w,
-            height: h,
+            width,
+            height,
             origin_x: self.origin_x / 2.0,
             origin_y: self.origin_y / 2.0,
             values,
@@ -134,16 +151,73 @@ impl Level {
     }
 }
 
+/// The [1 2 1]/4 blur in each direction of the `size` window at `origin` of an image with
+/// rows of `stride` values, kept at every second pixel (the border repeated), separably: each
+/// row's horizontal sums at every second column first, then their vertical sums (the same
+/// sums in the same order as the 3×3 kernel at each pixel, so the same values, 4 times faster).
+fn halve<T: Copy>(
+    source: &[T],
+    stride: usize,
+    origin: (usize, usize),
+    size: (usize, usize),
+) -> (usize, usize, Vec<f32>)
+where
+    f32: From<T>,
+{
+    let ((x0, y0), (width, height)) = (origin, size);
+    let (w, h) = (width.div_ceil(2), height.div_ceil(2));
+    let mut horizontal = vec![0.0f32; w * height];
+    for y in 0..height {
+        let start = (y0 + y) * stride + x0;
+        let row = &source[start..start + width];
+        let at = |x: usize| f32::from(row[x]);
+        for (xo, out) in horizontal[y * w..(y + 1) * w].iter_mut().enumerate() {
+            let sx = 2 * xo;
+            *out = at(sx.saturating_sub(1)) + 2.0 * at(sx) + at((sx + 1).min(width - 1));
+        }
+    }
+    let mut values = Vec::with_capacity(w * h);
+    for yo in 0..h {
+        let sy = 2 * yo;
+        let above = &horizontal[sy.saturating_sub(1) * w..][..w];
+        let centre = &horizontal[sy * w..][..w];
+        let below = &horizontal[(sy + 1).min(height - 1) * w..][..w];
+        values.extend(
+            above
+                .iter()
+                .zip(centre)
+                .zip(below)
+                .map(|((a, c), b)| (a + 2.0 * c + b) / 16.0),
+        );
+    }
+    (w, h, values)
+}
+
 /// An image pyramid of one frame (or of a window of it).
 #[derive(Debug, Clone)]
 pub struct Pyramid {
     levels: Vec<Level>,
+    /// Levels finer than this keep their size but not their values.
+    kept_from: usize,
 }
 
 impl Pyramid {
     /// The pyramid of `window` of `image` (the whole image when None), with at most `levels`
     /// levels (fewer when the window is small). None for an empty window.
     pub fn new(image: &GrayImage, window: Option<PixelWindow>, levels: usize) -> Option<Pyramid> {
+        Self::from_level(image, window, levels, 0)
+    }
+
+    /// [`Pyramid::new`] without the values of the levels finer than `finest` (a tracker that
+    /// starts there never reads them): level 1 is made straight from the 8-bit image, and
+    /// nothing is kept below `finest` but the levels' sizes. The coarsest level is always
+    /// kept.
+    pub fn from_level(
+        image: &GrayImage,
+        window: Option<PixelWindow>,
+        levels: usize,
+        finest: usize,
+    ) -> Option<Pyramid> {
         let full = PixelWindow {
             x0: 0,
             y0: 0,
@@ -161,27 +235,65 @@ impl Pyramid {
         if image.pixels.len() < stride * image.height as usize {
             return None;
         }
-        let mut values = Vec::with_capacity(width * height);
-        for y in w.y0 as usize..y1 as usize {
-            let row = &image.pixels[y * stride + w.x0 as usize..y * stride + x1 as usize];
-            values.extend(row.iter().map(|&v| f32::from(v)));
-        }
-        let mut all = vec![Level {
+        let has_next = |width: usize, height: usize, count: usize| {
+            count < levels.max(1) && width >= 24 && height >= 24
+        };
+        let base = Level {
             width,
             height,
             origin_x: f64::from(w.x0),
             origin_y: f64::from(w.y0),
-            values,
-        }];
-        while all.len() < levels.max(1) {
-            let Some(last) = all.last() else { break };
-            if last.width < 24 || last.height < 24 {
+            values: Vec::new(),
+        };
+        let mut all = Vec::with_capacity(levels.max(1));
+        if finest >= 1 && has_next(width, height, 1) {
+            // Level 1 straight from the bytes; level 0 keeps its size only.
+            let (w1, h1, values) = halve(
+                &image.pixels,
+                stride,
+                (w.x0 as usize, w.y0 as usize),
+                (width, height),
+            );
+            let level1 = Level {
+                width: w1,
+                height: h1,
+                origin_x: base.origin_x / 2.0,
+                origin_y: base.origin_y / 2.0,
+                values,
+            };
+            all.push(base);
+            all.push(level1);
+        } else {
+            let mut values = Vec::with_capacity(width * height);
+            for y in w.y0 as usize..y1 as usize {
+                let row = &image.pixels[y * stride + w.x0 as usize..y * stride + x1 as usize];
+                values.extend(row.iter().map(|&v| f32::from(v)));
+            }
+            all.push(Level { values, ..base });
+        }
+        while let Some(last) = all.last() {
+            if !has_next(last.width, last.height, all.len()) {
                 break;
             }
             let next = last.halved();
+            if all.len() - 1 < finest {
+                // Not read by the tracker: only its size stays.
+                if let Some(finer) = all.last_mut() {
+                    finer.values = Vec::new();
+                }
+            }
             all.push(next);
         }
-        Some(Pyramid { levels: all })
+        let kept_from = all.iter().position(|l| !l.values.is_empty()).unwrap_or(0);
+        Some(Pyramid {
+            levels: all,
+            kept_from,
+        })
+    }
+
+    /// The finest level whose values are kept.
+    fn finest_kept(&self) -> usize {
+        self.kept_from
     }
 
     /// Whether an image point (whole-frame coordinates) lies inside the pyramid's window,
@@ -283,7 +395,11 @@ pub fn track_point(
     // Whole-frame pixel-index coordinates at level 0.
     let p0 = Vector2::new(point.x - 0.5, point.y - 0.5);
     let q0 = Vector2::new(guess.x - 0.5, guess.y - 0.5);
-    let finest = settings.finest_level.min(levels - 1);
+    let finest = settings
+        .finest_level
+        .max(from.finest_kept())
+        .max(to.finest_kept())
+        .min(levels - 1);
     let top = levels - 1;
     let scale_top = f64::from(1u32 << top);
     let mut q = q0 / scale_top;
@@ -314,19 +430,40 @@ fn lucas_kanade_level(
     let (px, py) = (p.x - from.origin_x, p.y - from.origin_y);
     let mut template = Vec::with_capacity(n);
     let mut gradients = Vec::with_capacity(n);
-    let mut g = Matrix2::<f64>::zeros();
-    for dy in -r..=r {
-        for dx in -r..=r {
-            let (x, y) = (px + f64::from(dx), py + f64::from(dy));
-            let ix = 0.5 * (from.sample(x + 1.0, y) - from.sample(x - 1.0, y));
-            let iy = 0.5 * (from.sample(x, y + 1.0) - from.sample(x, y - 1.0));
-            template.push(from.sample(x, y));
-            gradients.push((ix, iy));
-            let (ix, iy) = (f64::from(ix), f64::from(iy));
-            g[(0, 0)] += ix * ix;
-            g[(0, 1)] += ix * iy;
-            g[(1, 1)] += iy * iy;
+    match from.grid(px, py, r + 1) {
+        // The patch and a border of one pixel for the central differences.
+        Some(grid) => {
+            let side = (2 * r + 3) as usize;
+            for y in 1..side - 1 {
+                for x in 1..side - 1 {
+                    let at = |x: usize, y: usize| grid[y * side + x];
+                    template.push(at(x, y));
+                    gradients.push((
+                        0.5 * (at(x + 1, y) - at(x - 1, y)),
+                        0.5 * (at(x, y + 1) - at(x, y - 1)),
+                    ));
+                }
+            }
         }
+        None => {
+            for dy in -r..=r {
+                for dx in -r..=r {
+                    let (x, y) = (px + f64::from(dx), py + f64::from(dy));
+                    template.push(from.sample(x, y));
+                    gradients.push((
+                        0.5 * (from.sample(x + 1.0, y) - from.sample(x - 1.0, y)),
+                        0.5 * (from.sample(x, y + 1.0) - from.sample(x, y - 1.0)),
+                    ));
+                }
+            }
+        }
+    }
+    let mut g = Matrix2::<f64>::zeros();
+    for &(ix, iy) in &gradients {
+        let (ix, iy) = (f64::from(ix), f64::from(iy));
+        g[(0, 0)] += ix * ix;
+        g[(0, 1)] += ix * iy;
+        g[(1, 1)] += iy * iy;
     }
     g[(1, 0)] = g[(0, 1)];
     // The smaller eigenvalue per pixel: a flat or edge-only patch cannot be tracked.
@@ -340,17 +477,20 @@ fn lucas_kanade_level(
     let mut q = q;
     for _ in 0..settings.max_iterations {
         let (qx, qy) = (q.x - to.origin_x, q.y - to.origin_y);
-        let mut b = Vector2::zeros();
-        let mut k = 0;
-        for dy in -r..=r {
-            for dx in -r..=r {
-                let diff =
-                    f64::from(template[k] - to.sample(qx + f64::from(dx), qy + f64::from(dy)));
-                let (ix, iy) = gradients[k];
-                b.x += diff * f64::from(ix);
-                b.y += diff * f64::from(iy);
-                k += 1;
+        let target = to.grid(qx, qy, r).unwrap_or_else(|| {
+            let mut samples = Vec::with_capacity(n);
+            for dy in -r..=r {
+                for dx in -r..=r {
+                    samples.push(to.sample(qx + f64::from(dx), qy + f64::from(dy)));
+                }
             }
+            samples
+        });
+        let mut b = Vector2::zeros();
+        for ((t, sample), (ix, iy)) in template.iter().zip(&target).zip(&gradients) {
+            let diff = f64::from(t - sample);
+            b.x += diff * f64::from(*ix);
+            b.y += diff * f64::from(*iy);
         }
         let step = g_inv * b;
         if !step.x.is_finite() || !step.y.is_finite() {
@@ -378,7 +518,11 @@ pub fn patch_correlation(
     radius: i32,
     level: usize,
 ) -> f64 {
-    let level = level.min(a.levels.len() - 1).min(b.levels.len() - 1);
+    let level = level
+        .max(a.finest_kept())
+        .max(b.finest_kept())
+        .min(a.levels.len() - 1)
+        .min(b.levels.len() - 1);
     let (la, lb) = (&a.levels[level], &b.levels[level]);
     let scale = f64::from(1u32 << level);
     let (ax, ay) = (
@@ -389,16 +533,22 @@ pub fn patch_correlation(
         (q.x - 0.5) / scale - lb.origin_x,
         (q.y - 0.5) / scale - lb.origin_y,
     );
-    let mut values = Vec::with_capacity(((2 * radius + 1) * (2 * radius + 1)) as usize);
-    for dy in -radius..=radius {
-        for dx in -radius..=radius {
-            let (dx, dy) = (f64::from(dx), f64::from(dy));
-            values.push((
-                f64::from(la.sample(ax + dx, ay + dy)),
-                f64::from(lb.sample(bx + dx, by + dy)),
-            ));
-        }
-    }
+    let patch = |level: &Level, x: f64, y: f64| {
+        level.grid(x, y, radius).unwrap_or_else(|| {
+            let mut samples = Vec::new();
+            for dy in -radius..=radius {
+                for dx in -radius..=radius {
+                    samples.push(level.sample(x + f64::from(dx), y + f64::from(dy)));
+                }
+            }
+            samples
+        })
+    };
+    let values: Vec<(f64, f64)> = patch(la, ax, ay)
+        .into_iter()
+        .zip(patch(lb, bx, by))
+        .map(|(a, b)| (f64::from(a), f64::from(b)))
+        .collect();
     let n = values.len() as f64;
     let mean_a = values.iter().map(|v| v.0).sum::<f64>() / n;
     let mean_b = values.iter().map(|v| v.1).sum::<f64>() / n;
@@ -524,6 +674,101 @@ mod tests {
             height,
             pixels: vec![100; (width * height) as usize],
         }
+    }
+
+    #[test]
+    fn a_grid_of_samples_is_the_samples_one_by_one() {
+        let image = texture(60, 50, 0.0, 0.0);
+        let level = Level {
+            width: 60,
+            height: 50,
+            origin_x: 0.0,
+            origin_y: 0.0,
+            values: image.pixels.iter().map(|&v| f32::from(v)).collect(),
+        };
+        for (x, y) in [(20.3, 30.7), (7.0, 8.0), (50.99, 40.5), (9.5, 9.25)] {
+            let grid = level.grid(x, y, 7).unwrap();
+            let mut k = 0;
+            for dy in -7..=7 {
+                for dx in -7..=7 {
+                    let one = level.sample(x + f64::from(dx), y + f64::from(dy));
+                    assert!((grid[k] - one).abs() < 1e-3, "({x}, {y}) + ({dx}, {dy})");
+                    k += 1;
+                }
+            }
+        }
+        // Too near the border: the caller samples one by one (clamped).
+        assert!(level.grid(6.5, 20.0, 7).is_none());
+        assert!(level.grid(52.5, 20.0, 7).is_none());
+    }
+
+    #[test]
+    fn the_separable_halving_is_the_three_by_three_kernel() {
+        let image = texture(101, 77, 0.3, 0.0);
+        let level = Level {
+            width: 101,
+            height: 77,
+            origin_x: 0.0,
+            origin_y: 0.0,
+            values: image.pixels.iter().map(|&v| f32::from(v)).collect(),
+        };
+        let halved = level.halved();
+        assert_eq!((halved.width, halved.height), (51, 39));
+        let at = |x: isize, y: isize| {
+            let x = x.clamp(0, 100) as usize;
+            let y = y.clamp(0, 76) as usize;
+            level.values[y * 101 + x]
+        };
+        for y in 0..39isize {
+            for x in 0..51isize {
+                let (sx, sy) = (2 * x, 2 * y);
+                let row = |yy: isize| at(sx - 1, yy) + 2.0 * at(sx, yy) + at(sx + 1, yy);
+                let expected = (row(sy - 1) + 2.0 * row(sy) + row(sy + 1)) / 16.0;
+                assert_eq!(halved.values[y as usize * 51 + x as usize], expected);
+            }
+        }
+        // Straight from the bytes of a window: the same as from level 0.
+        let window = PixelWindow {
+            x0: 10,
+            y0: 6,
+            x1: 90,
+            y1: 70,
+        };
+        let full = Pyramid::new(&image, Some(window), 3).unwrap();
+        let lean = Pyramid::from_level(&image, Some(window), 3, 2).unwrap();
+        assert_eq!(lean.finest_kept(), 2);
+        assert!(lean.levels[0].values.is_empty() && lean.levels[1].values.is_empty());
+        assert_eq!(lean.levels[2].values, full.levels[2].values);
+        assert_eq!(
+            (lean.levels[0].width, lean.levels[0].height),
+            (full.levels[0].width, full.levels[0].height)
+        );
+    }
+
+    #[test]
+    fn a_pyramid_without_its_fine_levels_tracks_like_the_whole_one() {
+        let settings = TrackerSettings {
+            finest_level: 1,
+            ..TrackerSettings::default()
+        };
+        let a = texture(320, 240, 0.0, 0.0);
+        let b = texture(320, 240, 3.4, -2.2);
+        let (fa, fb) = (
+            Pyramid::new(&a, None, settings.pyramid_levels()).unwrap(),
+            Pyramid::new(&b, None, settings.pyramid_levels()).unwrap(),
+        );
+        let (la, lb) = (
+            Pyramid::from_level(&a, None, settings.pyramid_levels(), 1).unwrap(),
+            Pyramid::from_level(&b, None, settings.pyramid_levels(), 1).unwrap(),
+        );
+        let p = Point2::new(160.5, 120.5);
+        let full = checked_step(&fa, &fb, &p, None, &settings).unwrap();
+        let lean = checked_step(&la, &lb, &p, None, &settings).unwrap();
+        assert_eq!(full.point_in_image, lean.point_in_image);
+        assert_eq!(full.confidence, lean.confidence);
+        // A tracker asking for level 0 of a lean pyramid works from its finest kept level.
+        let fine = TrackerSettings::default();
+        assert!(track_point(&la, &lb, &p, None, &fine).is_some());
     }
 
     #[test]

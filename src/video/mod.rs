@@ -1,6 +1,7 @@
 //! Video frames for the annotator: decoding through FFmpeg's libraries ([`decoder`]), a folder
-//! of images as a second kind of source ([`images`]), a bounded LRU cache ([`cache`]) and a
-//! background decoding thread with prefetch ahead of playback ([`service`]).
+//! of images as a second kind of source ([`images`]), a bounded LRU cache ([`cache`]), a
+//! background decoding thread with prefetch ahead of playback ([`service`]), and luminance
+//! frames decoded ahead of the tracker on a thread of their own ([`read_ahead`]).
 //!
 //! Frames are numbered 0.. in presentation order, as in the project file. Every frame comes
 //! out as 8-bit RGBA, upright (the stream's rotation applied).
@@ -9,6 +10,7 @@ pub mod cache;
 pub mod decoder;
 pub mod encoder;
 pub mod images;
+pub mod read_ahead;
 pub mod service;
 
 use std::path::{Path, PathBuf};
@@ -21,6 +23,7 @@ use crate::motion::tracking::{GrayFrames, GrayImage};
 pub use cache::FrameCache;
 pub use decoder::VideoDecoder;
 pub use images::ImageFolder;
+pub use read_ahead::GrayReadAhead;
 pub use service::{FrameReply, VideoService};
 
 /// One decoded image, 8-bit RGBA, rows top to bottom without padding.
