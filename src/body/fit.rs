@@ -1115,6 +1115,95 @@ fn adjust(
     }
 }
 
+/// Tries the mirror side of the trunk and of every limb bone of one key-frame's pose, each
+/// refined with the lengths fixed, and keeps what lowers the cost; whether anything changed.
+fn try_mirrors(
+    observation: &KeyframeObservations,
+    global: &[f64],
+    lengths: &BoneLengths,
+    pose: &mut Pose,
+) -> bool {
+    let mut changed = false;
+    let (_, mut best_cost) = refine_keyframe(observation, global, pose, 0);
+    // The trunk's mirrors first (the trunk is nearly planar, so its lean in depth is
+    // the weakest part of the EPnP placement), kept only when they lower the cost by a
+    // clear margin: measured on the 11 BVH takes 274 -> 257 mm MPJPE, 18.1° -> 17.4°;
+    // without the margin 260 mm, but camera 2 of the lab clip went 174 -> 196 mm.
+    for flipped in mirrored_trunk(pose, lengths, &observation.camera) {
+        let (candidate, cost) = refine_keyframe(observation, global, &flipped, 10);
+        if cost < best_cost - TRUNK_FLIP_MARGIN {
+            *pose = candidate;
+            best_cost = cost;
+            changed = true;
+        }
+    }
+    // Every bone, not only the guessed ones: after the bundle adjustment has moved the
+    // lengths, a side chosen by the limits or by continuity can be the wrong one too
+    // (measured: 173 -> 140 mm MPJPE on three CMU takes, at twice the time).
+    for &bone in &LIMB_BONES {
+        let Some(flipped) = mirrored(pose, lengths, &observation.camera, bone) else {
+            continue;
+        };
+        // A mirror within 15° of the current side is the same basin: the bundle
+        // adjustment already settled it, and refining it again only costs time.
+        let (a, b) = (pose.direction(bone), flipped.direction(bone));
+        if a.cross(&b).norm().atan2(a.dot(&b)) < 15f64.to_radians() {
+            continue;
+        }
+        let (candidate, cost) = refine_keyframe(observation, global, &flipped, 10);
+        if cost < best_cost {
+            *pose = candidate;
+            best_cost = cost;
+            changed = true;
+        }
+    }
+    changed
+}
+
+/// `work(observation, pose)` for every key-frame, the key-frames split in contiguous runs
+/// among the available cores; the results in key-frame order.
+fn for_each_in_parallel<R: Send>(
+    observations: &[KeyframeObservations],
+    poses: &mut [Pose],
+    work: impl Fn(&KeyframeObservations, &mut Pose) -> R + Sync,
+) -> Vec<R> {
+    let threads = std::thread::available_parallelism()
+        .map_or(1, |n| n.get())
+        .min(observations.len().max(1));
+    if threads <= 1 {
+        return observations
+            .iter()
+            .zip(poses.iter_mut())
+            .map(|(o, p)| work(o, p))
+            .collect();
+    }
+    let run = observations.len().div_ceil(threads);
+    let work = &work;
+    std::thread::scope(|scope| {
+        let handles: Vec<_> = observations
+            .chunks(run)
+            .zip(poses.chunks_mut(run))
+            .map(|(observations, poses)| {
+                scope.spawn(move || {
+                    observations
+                        .iter()
+                        .zip(poses.iter_mut())
+                        .map(|(o, p)| work(o, p))
+                        .collect::<Vec<R>>()
+                })
+            })
+            .collect();
+        handles
+            .into_iter()
+            .flat_map(|handle| match handle.join() {
+                Ok(results) => results,
+                // A panic in a worker is a bug: carry it on in the caller.
+                Err(panic) => std::panic::resume_unwind(panic),
+            })
+            .collect()
+    })
+}
+
 /// [`fit_actor`] with the departures of `experiment`.
 pub fn fit_actor_with(
     observations: &[KeyframeObservations],
@@ -1148,47 +1237,16 @@ pub fn fit_actor_with(
         experiment.fixed_lengths,
     );
 
-    // Try the other side of every bone.
+    // Try the other side of every bone, key-frame by key-frame: each is independent (the
+    // lengths are fixed here), so the key-frames are shared among the cores (the same
+    // result as one by one).
     let lengths = lengths_from_parameters(&global);
-    let mut changed = false;
-    for (observation, pose) in observations.iter().zip(fitted.iter_mut()) {
-        if experiment.no_flips {
-            break;
-        }
-        let (_, mut best_cost) = refine_keyframe(observation, &global, pose, 0);
-        // The trunk's mirrors first (the trunk is nearly planar, so its lean in depth is
-        // the weakest part of the EPnP placement), kept only when they lower the cost by a
-        // clear margin: measured on the 11 BVH takes 274 -> 257 mm MPJPE, 18.1° -> 17.4°;
-        // without the margin 260 mm, but camera 2 of the lab clip went 174 -> 196 mm.
-        for flipped in mirrored_trunk(pose, &lengths, &observation.camera) {
-            let (candidate, cost) = refine_keyframe(observation, &global, &flipped, 10);
-            if cost < best_cost - TRUNK_FLIP_MARGIN {
-                *pose = candidate;
-                best_cost = cost;
-                changed = true;
-            }
-        }
-        // Every bone, not only the guessed ones: after the bundle adjustment has moved the
-        // lengths, a side chosen by the limits or by continuity can be the wrong one too
-        // (measured: 173 -> 140 mm MPJPE on three CMU takes, at twice the time).
-        for &bone in &LIMB_BONES {
-            let Some(flipped) = mirrored(pose, &lengths, &observation.camera, bone) else {
-                continue;
-            };
-            // A mirror within 15° of the current side is the same basin: the bundle
-            // adjustment already settled it, and refining it again only costs time.
-            let (a, b) = (pose.direction(bone), flipped.direction(bone));
-            if a.cross(&b).norm().atan2(a.dot(&b)) < 15f64.to_radians() {
-                continue;
-            }
-            let (candidate, cost) = refine_keyframe(observation, &global, &flipped, 10);
-            if cost < best_cost {
-                *pose = candidate;
-                best_cost = cost;
-                changed = true;
-            }
-        }
-    }
+    let changed = !experiment.no_flips
+        && for_each_in_parallel(&observations, &mut fitted, |observation, pose| {
+            try_mirrors(observation, &global, &lengths, pose)
+        })
+        .into_iter()
+        .any(|changed| changed);
     if changed {
         adjust(
             &observations,
