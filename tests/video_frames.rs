@@ -37,12 +37,17 @@ fn clips() -> Vec<PathBuf> {
 
 /// Frame `n` as FFmpeg's command line decodes it, in RGBA.
 fn ffmpeg_frame(path: &Path, n: u64) -> Vec<u8> {
+    ffmpeg_filtered_frame(path, n, "")
+}
+
+/// Frame `n` after the filters `before` (ending with a comma), in RGBA.
+fn ffmpeg_filtered_frame(path: &Path, n: u64, before: &str) -> Vec<u8> {
     let output = Command::new("ffmpeg")
         .args(["-v", "error", "-i"])
         .arg(path)
         .args([
             "-vf",
-            &format!("select=eq(n\\,{n})"),
+            &format!("{before}select=eq(n\\,{n})"),
             "-frames:v",
             "1",
             "-f",
@@ -77,8 +82,12 @@ fn ffprobe_frame_count(path: &Path) -> u64 {
         .arg(path)
         .output()
         .expect("ffprobe runs");
+    // (Some containers add an empty field: "40,".)
     String::from_utf8_lossy(&output.stdout)
         .trim()
+        .split(',')
+        .next()
+        .unwrap_or_default()
         .parse()
         .unwrap()
 }
@@ -125,6 +134,72 @@ fn every_shared_clip_decodes_the_same_frames_as_ffmpeg() {
             }
         }
     }
+}
+
+/// Interlaced SD (576i MPEG-2, made by FFmpeg's interlace filter from a moving test pattern)
+/// is detected and deinterlaced by bwdif, as `ffmpeg -vf bwdif` does, frames in order, after
+/// seeks into the middle of a group of pictures, back, and at the end (where the filter is
+/// flushed); a progressive clip is left as it is. (After a seek the first frame lacks the
+/// previous frame the filter would have had in order: still within the tolerance.)
+#[test]
+fn interlaced_video_is_deinterlaced_as_ffmpeg_s_bwdif_does() {
+    let dir = tempfile::tempdir().unwrap();
+    // An MPEG program stream (DVD, broadcast archives) and a transport stream (DVB captures):
+    // their timestamps do not start at 0, which a timestamp seek to the first frame missed.
+    for container in ["mpg", "ts"] {
+        let clip = dir.path().join(format!("576i.{container}"));
+        let status = Command::new("ffmpeg")
+            .args([
+                "-v",
+                "error",
+                "-f",
+                "lavfi",
+                "-i",
+                "testsrc2=size=720x576:rate=50",
+            ])
+            .args(["-frames:v", "40", "-vf", "interlace=scan=tff"])
+            .args([
+                "-flags",
+                "+ilme+ildct",
+                "-top",
+                "1",
+                "-c:v",
+                "mpeg2video",
+                "-b:v",
+                "8M",
+            ])
+            .args(["-g", "12"])
+            .arg(&clip)
+            .status()
+            .expect("ffmpeg runs");
+        assert!(status.success());
+        let mut decoder = VideoDecoder::open(&clip).unwrap();
+        let info = decoder.info().clone();
+        assert!(info.interlaced, "{container}");
+        assert_eq!((info.width, info.height, info.frame_count), (720, 576, 40));
+        assert_eq!(info.frame_count, ffprobe_frame_count(&clip));
+        let bwdif = "bwdif=mode=send_frame:parity=auto:deint=interlaced,";
+        for n in [0, 1, 2, 17, 30, 5, 39] {
+            let ours = decoder.frame(n, &mut |_, _| {}).unwrap();
+            let theirs = ffmpeg_filtered_frame(&clip, n, bwdif);
+            let d = mean_difference(&ours.pixels, &theirs);
+            assert!(
+                d < 1.5,
+                "{container} frame {n}: differs from ffmpeg's bwdif by {d:.2}"
+            );
+            let combed = mean_difference(&ffmpeg_frame(&clip, n), &theirs);
+            assert!(
+                combed > d,
+                "{container} frame {n}: the test cannot tell ({combed:.2} against {d:.2})"
+            );
+        }
+    }
+    let progressive = VideoDecoder::open(Path::new(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/assets/demo/cam01.mp4"
+    )))
+    .unwrap();
+    assert!(!progressive.info().interlaced);
 }
 
 #[test]

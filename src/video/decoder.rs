@@ -36,6 +36,10 @@ fn init_ffmpeg() {
     });
 }
 
+/// Seeks to earlier key packets tried when a seek lands past its frame, before decoding from
+/// the start of the file.
+const SEEKS_BEFORE_RESTART: usize = 2;
+
 /// A video file opened for frame-accurate decoding.
 pub struct VideoDecoder {
     path: PathBuf,
@@ -52,6 +56,67 @@ pub struct VideoDecoder {
     key_pts: Vec<i64>,
     /// Index of the frame the decoder produced last, if it has not been moved since.
     last_decoded: Option<u64>,
+    /// For interlaced video: the bwdif filter the decoded frames go through, rebuilt after
+    /// every seek (it keeps the neighbouring frames), and whether it has been told the
+    /// stream ended.
+    deinterlacer: Option<Deinterlacer>,
+}
+
+/// FFmpeg's bwdif deinterlacer (one frame out per frame in, each field interpolated from its
+/// own lines and the neighbouring frames'), as a filter graph.
+struct Deinterlacer {
+    graph: ffmpeg::filter::Graph,
+    /// The filter's input: format, size, time base and pixel aspect of the decoded frames.
+    args: String,
+    flushed: bool,
+}
+
+/// The filter of [`Deinterlacer`]: every frame that is flagged interlaced, at frame rate.
+const DEINTERLACE_FILTER: &str = "bwdif=mode=send_frame:parity=auto:deint=interlaced";
+
+impl Deinterlacer {
+    fn new(args: String) -> Result<Deinterlacer, ffmpeg::Error> {
+        let mut graph = ffmpeg::filter::Graph::new();
+        let find = |name: &str| ffmpeg::filter::find(name).ok_or(ffmpeg::Error::FilterNotFound);
+        graph.add(&find("buffer")?, "in", &args)?;
+        graph.add(&find("buffersink")?, "out", "")?;
+        graph
+            .output("in", 0)?
+            .input("out", 0)?
+            .parse(DEINTERLACE_FILTER)?;
+        graph.validate()?;
+        Ok(Deinterlacer {
+            graph,
+            args,
+            flushed: false,
+        })
+    }
+
+    /// The filter's input description for frames like `decoded`.
+    fn args_for(decoded: &frame::Video, time_base: Rational, sar: Rational) -> String {
+        let format: ffmpeg::ffi::AVPixelFormat = decoded.format().into();
+        let sar = if sar.numerator() > 0 && sar.denominator() > 0 {
+            sar
+        } else {
+            Rational::new(1, 1)
+        };
+        format!(
+            "video_size={}x{}:pix_fmt={}:time_base={}/{}:pixel_aspect={}/{}",
+            decoded.width(),
+            decoded.height(),
+            format as i32,
+            time_base.numerator(),
+            time_base.denominator().max(1),
+            sar.numerator(),
+            sar.denominator()
+        )
+    }
+
+    /// A fresh filter (no frames kept), after a seek.
+    fn reset(&mut self) -> Result<(), ffmpeg::Error> {
+        *self = Deinterlacer::new(std::mem::take(&mut self.args))?;
+        Ok(())
+    }
 }
 
 impl fmt::Debug for VideoDecoder {
@@ -202,7 +267,7 @@ impl VideoDecoder {
                 25.0
             }
         });
-        Ok(VideoDecoder {
+        let mut this = VideoDecoder {
             path: path.to_path_buf(),
             info: VideoInfo {
                 width,
@@ -211,6 +276,7 @@ impl VideoDecoder {
                 frame_count,
                 rotation_ccw_deg: rotation,
                 sample_aspect_ratio: sar,
+                interlaced: false,
                 codec,
             },
             input,
@@ -222,7 +288,19 @@ impl VideoDecoder {
             frame_pts,
             key_pts,
             last_decoded: None,
-        })
+            deinterlacer: None,
+        };
+        // Interlaced? The first frame's flag says (containers seldom do); then the frames go
+        // through the deinterlacer.
+        if let Ok(first) = this.decode_native(0)
+            && first.is_interlaced()
+        {
+            let args = Deinterlacer::args_for(&first, this.time_base, this.decoder.aspect_ratio());
+            this.deinterlacer = Some(Deinterlacer::new(args).map_err(open_error)?);
+            this.info.interlaced = true;
+        }
+        this.last_decoded = None;
+        Ok(this)
     }
 
     pub fn info(&self) -> &VideoInfo {
@@ -268,10 +346,20 @@ impl VideoDecoder {
         let key = at_or_before
             .checked_sub(1 + keys_back)
             .map_or(self.frame_pts[0], |i| self.key_pts[i]);
-        let micros = to_microseconds_floor(key, self.time_base);
-        self.input.seek(micros, ..micros)?;
+        if key == self.frame_pts[0] || keys_back >= SEEKS_BEFORE_RESTART {
+            // From the start: the file opened again. A timestamp seek can land past the
+            // first frames of a stream that does not start at 0 (MPEG program and
+            // transport streams, AVI), or keep landing past the target.
+            self.input = format::input(&self.path)?;
+        } else {
+            let micros = to_microseconds_floor(key, self.time_base);
+            self.input.seek(micros, ..micros)?;
+        }
         self.decoder.flush();
         self.last_decoded = None;
+        if let Some(deinterlacer) = &mut self.deinterlacer {
+            deinterlacer.reset()?;
+        }
         Ok(())
     }
 
@@ -366,6 +454,37 @@ impl VideoDecoder {
         result
     }
 
+    /// The next frame out of the decoder, through the deinterlacer when there is one (which
+    /// gives each frame once it has the next, and the last when the decoder has ended).
+    fn receive(&mut self, out: &mut frame::Video) -> bool {
+        let Some(deinterlacer) = &mut self.deinterlacer else {
+            return self.decoder.receive_frame(out).is_ok();
+        };
+        loop {
+            if let Some(mut sink) = deinterlacer.graph.get("out")
+                && sink.sink().frame(out).is_ok()
+            {
+                return true;
+            }
+            let mut raw = frame::Video::empty();
+            match self.decoder.receive_frame(&mut raw) {
+                Ok(()) => {
+                    if let Some(mut source) = deinterlacer.graph.get("in") {
+                        // A frame the filter refuses (another size mid-stream) is skipped.
+                        let _ = source.source().add(&raw);
+                    }
+                }
+                Err(ffmpeg::Error::Eof) if !deinterlacer.flushed => {
+                    deinterlacer.flushed = true;
+                    if let Some(mut source) = deinterlacer.graph.get("in") {
+                        let _ = source.source().flush();
+                    }
+                }
+                Err(_) => return false,
+            }
+        }
+    }
+
     /// Decodes frame `index` in the stream's own pixel format.
     fn decode_native(&mut self, index: u64) -> Result<frame::Video, VideoError> {
         let count = self.info.frame_count;
@@ -389,7 +508,7 @@ impl VideoDecoder {
         let mut read_failures = 0;
         loop {
             // Take every frame the decoder has ready.
-            while self.decoder.receive_frame(&mut decoded).is_ok() {
+            while self.receive(&mut decoded) {
                 let pts = decoded.timestamp().or(decoded.pts());
                 let Some(pts) = pts else { continue };
                 let got = self.index_of_pts(pts);
@@ -397,7 +516,7 @@ impl VideoDecoder {
                 if got < index {
                     continue;
                 }
-                if got > index && keys_back < 2 {
+                if got > index && keys_back < SEEKS_BEFORE_RESTART {
                     // The seek landed past the target (a key packet with an earlier
                     // timestamp than its neighbours): start from an earlier key.
                     keys_back += 1;
@@ -455,7 +574,7 @@ impl VideoDecoder {
                 Err(ffmpeg::Error::Eof) => break,
                 Err(_) => continue,
             }
-            while self.decoder.receive_frame(&mut decoded).is_ok() {
+            while self.receive(&mut decoded) {
                 frames += 1;
             }
         }

@@ -95,6 +95,7 @@ impl ImageFolder {
                 frame_count: files.len() as u64,
                 rotation_ccw_deg: 0,
                 sample_aspect_ratio: 1.0,
+                interlaced: false,
                 codec: "images".into(),
             },
             files,
