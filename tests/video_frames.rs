@@ -202,6 +202,54 @@ fn interlaced_video_is_deinterlaced_as_ffmpeg_s_bwdif_does() {
     assert!(!progressive.info().interlaced);
 }
 
+/// Other containers and codecs FFmpeg reads, made from a moving test pattern: every frame read
+/// in order and after seeks is the image `ffmpeg -vf select` gives, and the count is exact.
+#[test]
+fn avi_mjpeg_mov_and_mpeg2_decode_the_same_frames_as_ffmpeg() {
+    let dir = tempfile::tempdir().unwrap();
+    for (name, codec) in [
+        ("mjpeg.avi", "mjpeg"),
+        ("mpeg4.avi", "mpeg4"),
+        ("mjpeg.mov", "mjpeg"),
+        ("h264.mov", "libx264"),
+        ("mpeg2.mpg", "mpeg2video"),
+        ("mpeg2.mkv", "mpeg2video"),
+    ] {
+        let clip = dir.path().join(name);
+        let status = Command::new("ffmpeg")
+            .args([
+                "-v",
+                "error",
+                "-f",
+                "lavfi",
+                "-i",
+                "testsrc2=size=640x360:rate=25",
+            ])
+            .args([
+                "-frames:v",
+                "30",
+                "-pix_fmt",
+                "yuv420p",
+                "-g",
+                "10",
+                "-c:v",
+                codec,
+            ])
+            .arg(&clip)
+            .status()
+            .expect("ffmpeg runs");
+        assert!(status.success(), "{name}");
+        let mut decoder = VideoDecoder::open(&clip).unwrap();
+        assert_eq!(decoder.info().frame_count, 30, "{name}");
+        assert_eq!(ffprobe_frame_count(&clip), 30, "{name}");
+        for n in [0, 1, 2, 15, 29, 7] {
+            let ours = decoder.frame(n, &mut |_, _| {}).unwrap();
+            let d = mean_difference(&ours.pixels, &ffmpeg_frame(&clip, n));
+            assert!(d < 1.5, "{name} frame {n}: differs from ffmpeg by {d:.2}");
+        }
+    }
+}
+
 #[test]
 fn a_truncated_file_keeps_its_decodable_frames_and_bad_files_say_so() {
     let source = clips()

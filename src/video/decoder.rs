@@ -194,6 +194,7 @@ impl VideoDecoder {
         let rotation = rotation_ccw_deg(&stream);
         let mut frame_pts = Vec::new();
         let mut key_pts = Vec::new();
+        let mut reorder_delay = 0;
         let mut packet = ffmpeg::Packet::empty();
         let mut failures = 0;
         loop {
@@ -203,10 +204,19 @@ impl VideoDecoder {
                     if packet.stream() != stream_index {
                         continue;
                     }
-                    let pts = packet
-                        .pts()
-                        .or(packet.dts())
-                        .unwrap_or_else(|| frame_pts.last().map_or(0, |p: &i64| p + 1));
+                    // A packet without its presentation timestamp (common in MPEG program
+                    // streams) is placed by its decoding timestamp and the stream's
+                    // reordering delay seen on the packets that have both.
+                    let pts = match (packet.pts(), packet.dts()) {
+                        (Some(pts), dts) => {
+                            if let Some(dts) = dts {
+                                reorder_delay = pts - dts;
+                            }
+                            pts
+                        }
+                        (None, Some(dts)) => dts + reorder_delay,
+                        (None, None) => frame_pts.last().map_or(0, |p: &i64| p + 1),
+                    };
                     frame_pts.push(pts);
                     if packet.is_key() {
                         key_pts.push(pts);
