@@ -44,6 +44,13 @@ joint_tool() { click 192 60; }
 undo() { click 53 12; click 80 38; }
 
 shot overview
+# An in-between frame once the tracking has run: joints that follow their 2D tracks have a
+# cyan centre, the timeline's strip shows each in-between's lost tracks, and the hovered
+# joint says where its value came from.
+frame 25
+at 463 991
+shot inbetween 3
+frame 0
 # The floor tool: two corners placed, the third following the cursor.
 floor_tool
 at 40 1360; xdotool click 1; sleep 0.3

@@ -29,7 +29,7 @@ use crate::export::cameras_json::cameras_json;
 use crate::export::joints_csv::joints_csv;
 use crate::export::write_file_atomic;
 use crate::geometry::calibration::CalibrationError;
-use crate::motion::{Solution, SolveError};
+use crate::motion::{JointOrigin, Solution, SolveError};
 use crate::project::{Actor, ClipInfo, Project, Reference, save_project};
 use crate::render::overlay::{OverlayStyle, actor_color, overlay_primitives};
 use crate::render::{Primitive, ViewRenderer, ViewScene, ViewTransform};
@@ -85,6 +85,51 @@ struct Stats {
     frame_intervals_ms: Vec<f64>,
     edit_to_overlay_ms: Vec<f64>,
     edit_started: Option<Instant>,
+}
+
+/// What the solution says of the skeleton joint drawn nearest to `point_in_image` on
+/// `frame` (within `radius_px`): where its value came from, the track's confidence and the
+/// reprojection error against its 2D target.
+fn hovered_joint_text(
+    solution: &Solution,
+    frame: usize,
+    point_in_image: [f64; 2],
+    radius_px: f64,
+) -> Option<String> {
+    let camera = &solution.cameras.get(frame)?.camera;
+    let target = nalgebra::Point2::new(point_in_image[0], point_in_image[1]);
+    let mut best: Option<(f64, &str, Joint)> = None;
+    for actor in &solution.actors {
+        let Some(joints) = actor.joints(frame) else {
+            continue;
+        };
+        for joint in Joint::ALL {
+            let Some(p) = camera.project(&joints[joint.index()]) else {
+                continue;
+            };
+            let distance = (p - target).norm();
+            if distance <= radius_px && best.is_none_or(|(d, ..)| distance < d) {
+                best = Some((distance, &actor.actor_id, joint));
+            }
+        }
+    }
+    let (_, actor_id, joint) = best?;
+    let actor = solution.actors.iter().find(|a| a.actor_id == actor_id)?;
+    let trace = actor.traces.get(frame).map(|t| t[joint.index()]);
+    let mut text = format!("{} ({actor_id})", joint.name());
+    match trace {
+        Some(trace) => {
+            text.push_str(&format!(": {}", trace.origin.name()));
+            if trace.origin == JointOrigin::Tracked {
+                text.push_str(&format!(", confidence {:.2}", trace.confidence));
+            }
+            if let Some(error) = trace.reprojection_px {
+                text.push_str(&format!(", {error:.1} px"));
+            }
+        }
+        None => text.push_str(": interpolated"),
+    }
+    Some(text)
 }
 
 /// The application state behind the window.
@@ -1529,16 +1574,24 @@ impl AnnotatorApp {
         }
         if let (Some(hover), Some(solution)) = (response.hover_pos(), &self.solution) {
             let q = image_of(hover);
-            if let Some(MarkRef::Joint { actor, joint }) =
+            let text = if let Some(MarkRef::Joint { actor, joint }) =
                 tools::nearest_mark(&doc.project, self.frame, q, pick_radius)
                 && let Some(fit) = solution.actors.iter().find(|a| a.actor_id == actor)
                 && let Some(k) = fit.fit.keyframes.iter().find(|k| k.frame == self.frame)
                 && let Some(error) = k.reprojection_px[joint.index()]
             {
+                Some(format!(
+                    "{} ({actor}): clicked, {error:.1} px",
+                    joint.name()
+                ))
+            } else {
+                hovered_joint_text(solution, self.frame as usize, q, pick_radius)
+            };
+            if let Some(text) = text {
                 painter.text(
                     hover + Vec2::new(14.0, 14.0),
                     egui::Align2::LEFT_TOP,
-                    format!("{} ({actor}): {error:.1} px", joint.name()),
+                    text,
                     egui::FontId::proportional(14.0),
                     Color32::WHITE,
                 );
@@ -1688,7 +1741,85 @@ impl AnnotatorApp {
             rect.right_bottom(),
         );
         painter.rect_filled(strip, 0.0, Color32::from_gray(55));
+        let quality_color = |t: f32| {
+            let t = t.clamp(0.0, 1.0);
+            Color32::from_rgb((60.0 + 195.0 * t) as u8, (200.0 - 150.0 * t) as u8, 60)
+        };
         if let Some(solution) = &self.solution {
+            // The in-betweens: the share of joints whose track was lost (only interpolated),
+            // or the tracked joints' reprojection error, in 8 steps, runs of equal steps
+            // drawn as one.
+            let frame_count = solution
+                .actors
+                .iter()
+                .filter(|a| {
+                    a.traces
+                        .iter()
+                        .flatten()
+                        .any(|t| t.origin == JointOrigin::Tracked)
+                })
+                .map(|a| a.traces.len())
+                .max()
+                .unwrap_or(0);
+            // Only the actors whose in-betweens were tracked (without a video every
+            // in-between is interpolated, which is no fault of the frame's).
+            let tracked_actors: Vec<_> = solution
+                .actors
+                .iter()
+                .filter(|a| {
+                    a.traces
+                        .iter()
+                        .flatten()
+                        .any(|t| t.origin == JointOrigin::Tracked)
+                })
+                .collect();
+            let step_of = |frame: usize| -> Option<u8> {
+                let mut worst: Option<f32> = None;
+                for actor in &tracked_actors {
+                    let Some(trace) = actor.traces.get(frame) else {
+                        continue;
+                    };
+                    if trace
+                        .iter()
+                        .any(|t| matches!(t.origin, JointOrigin::Clicked | JointOrigin::Estimated))
+                    {
+                        return None;
+                    }
+                    let lost = trace
+                        .iter()
+                        .filter(|t| t.origin == JointOrigin::Interpolated)
+                        .count() as f32
+                        / trace.len().max(1) as f32;
+                    let errors: Vec<f64> = trace.iter().filter_map(|t| t.reprojection_px).collect();
+                    let error = if errors.is_empty() {
+                        0.0
+                    } else {
+                        ((errors.iter().sum::<f64>() / errors.len() as f64 - 2.0) / 10.0) as f32
+                    };
+                    let t = lost.max(error);
+                    worst = Some(worst.map_or(t, |w: f32| w.max(t)));
+                }
+                worst.map(|t| (t.clamp(0.0, 1.0) * 7.0).round() as u8)
+            };
+            let mut run: Option<(usize, u8)> = None;
+            for frame in 0..=frame_count {
+                let step = (frame < frame_count).then(|| step_of(frame)).flatten();
+                let same = matches!((run, step), (Some((_, a)), Some(b)) if a == b);
+                if same {
+                    continue;
+                }
+                if let Some((start, level)) = run.take() {
+                    painter.rect_filled(
+                        Rect::from_min_max(
+                            Pos2::new(x_of(start as f64 - 0.5), strip.top() + 3.0),
+                            Pos2::new(x_of(frame as f64 - 0.5), strip.bottom()),
+                        ),
+                        0.0,
+                        quality_color(f32::from(level) / 7.0),
+                    );
+                }
+                run = step.map(|s| (frame, s));
+            }
             for actor in &solution.actors {
                 for k in &actor.fit.keyframes {
                     let errors: Vec<f64> = k.reprojection_px.iter().flatten().copied().collect();
@@ -1696,9 +1827,7 @@ impl AnnotatorApp {
                         continue;
                     }
                     let mean = errors.iter().sum::<f64>() / errors.len() as f64;
-                    let t = ((mean - 2.0) / 10.0).clamp(0.0, 1.0) as f32;
-                    let color =
-                        Color32::from_rgb((60.0 + 195.0 * t) as u8, (200.0 - 150.0 * t) as u8, 60);
+                    let color = quality_color(((mean - 2.0) / 10.0) as f32);
                     let x = x_of(k.frame as f64);
                     painter.rect_filled(
                         Rect::from_min_max(

@@ -1,13 +1,14 @@
 //! What the overlay shows on a frame of the video: the floor references as marked, a metric
 //! grid on the calibrated floor, and each actor's skeleton in its colour, every joint marked
-//! by where its value came from (clicked, occluded, interpolated). The same primitives are
-//! drawn in the window and into the overlay video.
+//! by where its value came from: a white ring where clicked (grey where occluded), a cyan
+//! centre where it follows a 2D track, smaller where it is only interpolated. The same
+//! primitives are drawn in the window and into the overlay video.
 
 use nalgebra::Point3;
 
 use crate::body::{Bone, Joint};
 use crate::geometry::PinholeCamera;
-use crate::motion::{PoseSource, Solution};
+use crate::motion::{JointOrigin, PoseSource, Solution};
 use crate::project::Project;
 
 use super::Primitive;
@@ -28,6 +29,7 @@ pub const FLOOR_COLOR: [f32; 4] = [1.0, 0.85, 0.1, 1.0];
 pub const GRID_COLOR: [f32; 4] = [1.0, 1.0, 1.0, 0.35];
 pub const CLICKED_COLOR: [f32; 4] = [1.0, 1.0, 1.0, 1.0];
 pub const OCCLUDED_COLOR: [f32; 4] = [0.6, 0.6, 0.6, 1.0];
+pub const TRACKED_COLOR: [f32; 4] = [0.3, 0.95, 1.0, 1.0];
 pub const HIGHLIGHT_COLOR: [f32; 4] = [1.0, 1.0, 0.0, 1.0];
 
 /// An actor's colour: its `color` field ("#rrggbb") or the palette's.
@@ -192,14 +194,28 @@ pub fn overlay_primitives(
                     out.push(Primitive::line(a, b, style.bone_width_px, color));
                 }
             }
+            let traces = actor.traces.get(frame as usize);
             for joint in Joint::ALL {
                 if let Some(p) = camera.project(&joints[joint.index()]) {
-                    let diameter = if interpolated {
+                    // Without traces (no tracking), the pose's source says it.
+                    let origin = traces.map(|t| t[joint.index()].origin);
+                    let small = match origin {
+                        Some(origin) => origin == JointOrigin::Interpolated,
+                        None => interpolated,
+                    };
+                    let diameter = if small {
                         0.7 * style.joint_diameter_px
                     } else {
                         style.joint_diameter_px
                     };
                     out.push(Primitive::disc(to_f32(p), diameter, color));
+                    if origin == Some(JointOrigin::Tracked) {
+                        out.push(Primitive::disc(
+                            to_f32(p),
+                            0.45 * style.joint_diameter_px,
+                            TRACKED_COLOR,
+                        ));
+                    }
                 }
             }
         }
