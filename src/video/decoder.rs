@@ -357,10 +357,13 @@ impl VideoDecoder {
             .checked_sub(1 + keys_back)
             .map_or(self.frame_pts[0], |i| self.key_pts[i]);
         if key == self.frame_pts[0] || keys_back >= SEEKS_BEFORE_RESTART {
-            // From the start: the file opened again. A timestamp seek can land past the
-            // first frames of a stream that does not start at 0 (MPEG program and
-            // transport streams, AVI), or keep landing past the target.
-            self.input = format::input(&self.path)?;
+            // From the start: a seek to the earliest time there is (a seek to the first
+            // frame's timestamp can land past the first frames of a stream that does not
+            // start at 0: MPEG program and transport streams), or, where the demuxer refuses
+            // that, the file opened again.
+            if self.input.seek(i64::MIN, ..).is_err() {
+                self.input = format::input(&self.path)?;
+            }
         } else {
             let micros = to_microseconds_floor(key, self.time_base);
             self.input.seek(micros, ..micros)?;
