@@ -83,3 +83,83 @@ fn an_edit_resolves_only_the_spans_of_its_keyframe() {
         "its span was not re-solved"
     );
 }
+
+/// The window's re-solves after an edit: the spans whose end clicks did not change keep their
+/// 2D tracks (nothing decoded again for them): the same result as before without an edit,
+/// and after one within millimetres of tracking everything afresh (a fresh track starts its
+/// searches from the new prediction).
+#[test]
+fn a_track_cache_tracks_again_only_the_spans_an_edit_touched() {
+    use mocap_annotator::motion::{TrackCache, solve_project, track_solution};
+    let path = Path::new(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/assets/demo/balancing.mocap.json"
+    ));
+    let mut project = load_project(path).unwrap();
+    let clip = project.clip().unwrap();
+    let video = path.with_file_name("cam01.mp4");
+    let mut frames = FrameSource::open(&video, clip.fps).unwrap();
+    let settings = InbetweenSettings::default();
+    let mut cache = TrackCache::default();
+    let mut tracked = |project: &mocap_annotator::project::Project, cache: &mut TrackCache| {
+        let mut solution = solve_project(project, &clip).unwrap();
+        let stats = track_solution(
+            project,
+            &clip,
+            &mut solution,
+            &mut frames,
+            &settings,
+            cache,
+            &mut |_, _| true,
+        )
+        .unwrap();
+        (solution, stats)
+    };
+    let (first, first_stats) = tracked(&project, &mut cache);
+    // Key-frames every 10th frame of 100: 9 spans between them and the tail after 90.
+    assert_eq!(cache.len(), 10);
+    assert_eq!(first_stats.spans_from_cache, 0);
+    assert!(first_stats.frames_decoded >= 99, "{first_stats:?}");
+    let (again, again_stats) = tracked(&project, &mut cache);
+    assert_eq!(again_stats.spans_from_cache, 10);
+    assert_eq!(again_stats.frames_decoded, 0);
+    assert_eq!(again, first);
+    // Move one click of key-frame 50: the spans 40–50 and 50–60 are tracked again.
+    let keyframe = project
+        .keyframes
+        .iter_mut()
+        .find(|k| k.frame == 50)
+        .unwrap();
+    let marks = keyframe.actors.values_mut().next().unwrap();
+    marks.joints.get_mut("left_wrist").unwrap().px[0] += 3.0;
+    let (_, edited_stats) = tracked(&project, &mut cache);
+    assert_eq!(edited_stats.spans_from_cache, 8, "{edited_stats:?}");
+    assert_eq!(edited_stats.frames_decoded, 21, "{edited_stats:?}");
+    // The stale spans were dropped.
+    assert_eq!(cache.len(), 10);
+    // And a fresh cache gives the same as the kept one.
+    let mut fresh = TrackCache::default();
+    let (cached, _) = tracked(&project, &mut cache);
+    let (uncached, _) = tracked(&project, &mut fresh);
+    // Not bit for bit: a fresh track starts each search from the new prediction. Close.
+    let (a, b) = (&cached.actors[0], &uncached.actors[0]);
+    let mut total = 0.0;
+    let mut worst: f64 = 0.0;
+    let mut count = 0;
+    for f in 0..a.poses.len() {
+        let (ja, jb) = (a.joints(f).unwrap(), b.joints(f).unwrap());
+        for j in 0..ja.len() {
+            let d = (ja[j] - jb[j]).norm();
+            total += d;
+            worst = worst.max(d);
+            count += 1;
+        }
+    }
+    let mean = total / count as f64;
+    eprintln!(
+        "kept against fresh tracks: mean {:.2} mm, worst {:.1} mm",
+        1e3 * mean,
+        1e3 * worst
+    );
+    assert!(mean < 0.01, "mean {mean} m");
+}

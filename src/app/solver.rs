@@ -4,7 +4,8 @@
 //! the full [`solve_project`] (the same function `solve` runs headless), and then, when the
 //! project has a video, with the in-betweens fitted to the joints tracked in it
 //! ([`track_solution`], as `solve` does; its progress is shared with the window and a newer
-//! request cancels it). The window keeps the newest generation it asked for and drops older
+//! request cancels it; the spans an edit did not touch keep their 2D tracks, see
+//! [`TrackCache`]). The window keeps the newest generation it asked for and drops older
 //! answers; it never waits for the thread.
 
 use std::path::PathBuf;
@@ -15,7 +16,9 @@ use std::thread::JoinHandle;
 use std::time::{Duration, Instant};
 
 use crate::motion::incremental::refit_edited_keyframe;
-use crate::motion::{InbetweenSettings, Solution, SolveError, solve_project, track_solution};
+use crate::motion::{
+    InbetweenSettings, Solution, SolveError, TrackCache, solve_project, track_solution,
+};
 use crate::project::{ClipInfo, Project};
 use crate::video::GrayReadAhead;
 
@@ -215,6 +218,8 @@ fn run(requests: Receiver<Request>, replies: Sender<SolveReply>, notify: Notify,
     } = shared;
     // The video stays open from one request to the next.
     let mut source: Option<(PathBuf, GrayReadAhead)> = None;
+    // The 2D tracks of the spans tracked so far in that video.
+    let mut cache = TrackCache::default();
     while let Ok(mut request) = requests.recv() {
         // Only the newest request matters.
         loop {
@@ -264,6 +269,7 @@ fn run(requests: Receiver<Request>, replies: Sender<SolveReply>, notify: Notify,
                     source = GrayReadAhead::open(path, request.clip.fps)
                         .ok()
                         .map(|s| (path.clone(), s));
+                    cache = TrackCache::default();
                 }
                 source.as_mut().map(|(_, s)| s)
             }
@@ -293,6 +299,7 @@ fn run(requests: Receiver<Request>, replies: Sender<SolveReply>, notify: Notify,
             &mut solution,
             frames,
             &InbetweenSettings::default(),
+            &mut cache,
             &mut progress,
         );
         tracking.store(NOT_TRACKING, Ordering::SeqCst);

@@ -34,7 +34,9 @@
 use nalgebra::{Point2, Point3, Vector3};
 
 use super::cameras::FrameCamera;
-use super::tracking::{GrayFrames, GrayImage, PixelWindow, Pyramid, TrackerSettings, track_chain};
+use super::tracking::{
+    GrayFrames, GrayImage, PixelWindow, Pyramid, TrackStep, TrackerSettings, track_chain,
+};
 use crate::body::fit::ActorFit;
 use crate::body::limits::{LIMIT_RESIDUALS, limit_residuals};
 use crate::body::skeleton::ANKLE_HEIGHT_FRACTION;
@@ -194,10 +196,83 @@ pub struct TrackingStats {
     pub frames_fitted: u64,
     /// Joint-frames with a usable track, of all in-between joint-frames.
     pub tracked_joint_frames: u64,
+    /// Spans whose tracks came from the [`TrackCache`].
+    pub spans_from_cache: u64,
     pub inbetween_joint_frames: u64,
     /// Spans between key-frames left to the interpolation because a frame could not be
     /// had: (first key-frame, last key-frame, why).
     pub untracked_spans: Vec<(u64, u64, String)>,
+}
+
+/// The 2D tracks of one span, per joint: forward from its first key-frame, backward from its
+/// last (one step per frame after the first / before the last).
+type SpanTracks = [(Vec<Option<TrackStep>>, Vec<Option<TrackStep>>); Joint::COUNT];
+
+/// What a span's tracks depend on: the actor, the span, and the clicks they start from.
+#[derive(Debug, Clone, PartialEq, Eq, Hash)]
+struct SpanKey {
+    actor: String,
+    span: (u64, u64, bool, bool),
+    /// Per end and joint: the clicked point's bits where it is trackable.
+    anchors: Vec<Option<[u64; 2]>>,
+}
+
+impl SpanKey {
+    fn new(
+        actor: &str,
+        span: (u64, u64, bool, bool),
+        start: &[Option<Anchor>; Joint::COUNT],
+        end: &[Option<Anchor>; Joint::COUNT],
+    ) -> SpanKey {
+        let anchors = start
+            .iter()
+            .chain(end)
+            .map(|a| {
+                a.filter(|a| a.trackable)
+                    .map(|a| [a.point_in_image.x.to_bits(), a.point_in_image.y.to_bits()])
+            })
+            .collect();
+        SpanKey {
+            actor: actor.to_string(),
+            span,
+            anchors,
+        }
+    }
+}
+
+/// The 2D tracks of the spans tracked so far, kept from one solve to the next (the window's
+/// solver thread keeps one per video): after an edit only the spans whose end clicks changed
+/// are tracked again, the others are fitted again from their kept tracks. The tracks are of
+/// the image alone (the prediction only seeds each search), so they stay valid when the 3D
+/// solution changes.
+#[derive(Debug, Default)]
+pub struct TrackCache {
+    spans: std::collections::HashMap<SpanKey, SpanTracks>,
+    /// The spans asked for since [`TrackCache::start`].
+    used: std::collections::HashSet<SpanKey>,
+}
+
+impl TrackCache {
+    /// Before a solve's tracking: no span asked for yet.
+    pub(crate) fn start(&mut self) {
+        self.used.clear();
+    }
+
+    /// After a solve's tracking ran to its end: the spans it did not ask for (their clicks
+    /// changed) are dropped, so that the cache holds one solve's tracks at most.
+    pub(crate) fn keep_only_used(&mut self) {
+        let used = std::mem::take(&mut self.used);
+        self.spans.retain(|key, _| used.contains(key));
+    }
+
+    /// How many spans are kept.
+    pub fn len(&self) -> usize {
+        self.spans.len()
+    }
+
+    pub fn is_empty(&self) -> bool {
+        self.spans.is_empty()
+    }
 }
 
 /// The in-betweens were cancelled (the progress callback said stop).
@@ -218,6 +293,7 @@ pub fn track_inbetweens(
     poses: &mut [Pose],
     frames: &mut dyn GrayFrames,
     settings: &InbetweenSettings,
+    cache: &mut TrackCache,
     progress: &mut dyn FnMut(u64, u64) -> bool,
 ) -> Result<(Vec<[JointTrace; Joint::COUNT]>, TrackingStats), Cancelled> {
     let frame_count = poses.len() as u64;
@@ -295,52 +371,99 @@ pub fn track_inbetweens(
             })
             .fold(0.0, f64::max);
         let tracker = settings.tracker.for_subject_height(subject_height_px);
-        let mut pyramids = Vec::with_capacity(length + 1);
-        for t in k0..=k1 {
-            let gray = match last_gray.take() {
-                Some((f, image)) if f == t => Ok(image),
-                _ => {
-                    stats.frames_decoded += 1;
-                    frames.gray_frame(t)
-                }
-            };
-            let made = gray.and_then(|gray| {
-                let pyramid = Pyramid::from_level(
-                    &gray,
-                    window,
-                    tracker.pyramid_levels(),
-                    tracker.finest_level,
-                )
-                .ok_or_else(|| {
-                    format!(
-                        "the frame ({}x{}) does not hold the actor's part of the image",
-                        gray.width, gray.height
-                    )
-                })?;
-                Ok((gray, pyramid))
-            });
-            let (gray, pyramid) = match made {
-                Ok(made) => made,
-                Err(why) => {
-                    // The span keeps the interpolation; the others are still tracked.
-                    stats
-                        .untracked_spans
-                        .push((k0, k1, format!("frame {t}: {why}")));
-                    done += k1 - k0;
-                    if !progress(done, total) {
-                        return Err(Cancelled);
-                    }
-                    continue 'spans;
-                }
-            };
-            pyramids.push(pyramid);
-            if t == k1 {
-                last_gray = Some((t, gray));
+        // The 2D tracks of every joint, forward from k0 and backward from k1: from the cache
+        // when the span's ends carry the same clicks as when it was last tracked.
+        let key = SpanKey::new(
+            actor_id,
+            (k0, k1, start_key, end_key),
+            &start_anchors,
+            &end_anchors,
+        );
+        cache.used.insert(key.clone());
+        let tracks = match cache.spans.get(&key) {
+            Some(tracks) => {
+                stats.spans_from_cache += 1;
+                tracks.clone()
             }
-        }
-        let refs: Vec<&Pyramid> = pyramids.iter().collect();
-        let reversed: Vec<&Pyramid> = refs.iter().rev().copied().collect();
-        // Tracks of every joint, forward from k0 and backward from k1.
+            None => {
+                let mut pyramids = Vec::with_capacity(length + 1);
+                for t in k0..=k1 {
+                    let gray = match last_gray.take() {
+                        Some((f, image)) if f == t => Ok(image),
+                        _ => {
+                            stats.frames_decoded += 1;
+                            frames.gray_frame(t)
+                        }
+                    };
+                    let made = gray.and_then(|gray| {
+                        let pyramid = Pyramid::from_level(
+                            &gray,
+                            window,
+                            tracker.pyramid_levels(),
+                            tracker.finest_level,
+                        )
+                        .ok_or_else(|| {
+                            format!(
+                                "the frame ({}x{}) does not hold the actor's part of the image",
+                                gray.width, gray.height
+                            )
+                        })?;
+                        Ok((gray, pyramid))
+                    });
+                    let (gray, pyramid) = match made {
+                        Ok(made) => made,
+                        Err(why) => {
+                            // The span keeps the interpolation; the others are still tracked.
+                            stats
+                                .untracked_spans
+                                .push((k0, k1, format!("frame {t}: {why}")));
+                            done += k1 - k0;
+                            if !progress(done, total) {
+                                return Err(Cancelled);
+                            }
+                            continue 'spans;
+                        }
+                    };
+                    pyramids.push(pyramid);
+                    if t == k1 {
+                        last_gray = Some((t, gray));
+                    }
+                }
+                let refs: Vec<&Pyramid> = pyramids.iter().collect();
+                let reversed: Vec<&Pyramid> = refs.iter().rev().copied().collect();
+                let tracks: SpanTracks = Joint::ALL.map(|joint| {
+                    let i = joint.index();
+                    let predicted: Vec<Point2<f64>> = projected
+                        .iter()
+                        .map(|p| p[i].unwrap_or(Point2::new(f64::NAN, f64::NAN)))
+                        .collect();
+                    let forward = match start_anchors[i] {
+                        Some(a) if a.trackable => {
+                            track_chain(&refs, &a.point_in_image, &predicted, &tracker)
+                        }
+                        _ => vec![None; length],
+                    };
+                    let backward = match end_anchors[i] {
+                        Some(a) if a.trackable => {
+                            let predicted_back: Vec<Point2<f64>> =
+                                predicted.iter().rev().copied().collect();
+                            let mut steps = track_chain(
+                                &reversed,
+                                &a.point_in_image,
+                                &predicted_back,
+                                &tracker,
+                            );
+                            steps.reverse();
+                            steps
+                        }
+                        _ => vec![None; length],
+                    };
+                    (forward, backward)
+                });
+                cache.spans.insert(key, tracks.clone());
+                tracks
+            }
+        };
         let mut targets: Vec<FrameTargets> = vec![[None; Joint::COUNT]; length + 1];
         for joint in Joint::ALL {
             let i = joint.index();
@@ -348,23 +471,7 @@ pub fn track_inbetweens(
                 .iter()
                 .map(|p| p[i].unwrap_or(Point2::new(f64::NAN, f64::NAN)))
                 .collect();
-            let forward = match start_anchors[i] {
-                Some(a) if a.trackable => {
-                    track_chain(&refs, &a.point_in_image, &predicted, &tracker)
-                }
-                _ => vec![None; length],
-            };
-            let backward = match end_anchors[i] {
-                Some(a) if a.trackable => {
-                    let predicted_back: Vec<Point2<f64>> =
-                        predicted.iter().rev().copied().collect();
-                    let mut steps =
-                        track_chain(&reversed, &a.point_in_image, &predicted_back, &tracker);
-                    steps.reverse();
-                    steps
-                }
-                _ => vec![None; length],
-            };
+            let (forward, backward) = &tracks[i];
             for step in first_step..=last_step {
                 let from_start = if start_key {
                     step as f64

@@ -17,7 +17,7 @@ use crate::project::{ClipInfo, Project};
 
 pub use actors::{ActorSolution, PoseSource};
 pub use cameras::{CameraSource, FrameCamera};
-pub use inbetween::{InbetweenSettings, JointOrigin, JointTrace, TrackingStats};
+pub use inbetween::{InbetweenSettings, JointOrigin, JointTrace, TrackCache, TrackingStats};
 pub use tracking::{GrayFrames, GrayImage};
 
 /// Why a project could not be solved. Each names the key-frame at fault.
@@ -105,7 +105,16 @@ pub fn solve_project_tracked(
     progress: &mut dyn FnMut(u64, u64) -> bool,
 ) -> Result<(Solution, TrackingStats), SolveError> {
     let mut solution = solve_project(project, clip)?;
-    let stats = track_solution(project, clip, &mut solution, frames, settings, progress)?;
+    let mut cache = TrackCache::default();
+    let stats = track_solution(
+        project,
+        clip,
+        &mut solution,
+        frames,
+        settings,
+        &mut cache,
+        progress,
+    )?;
     Ok((solution, stats))
 }
 
@@ -113,16 +122,19 @@ pub fn solve_project_tracked(
 /// tracks in `frames`, the clip's video: see [`inbetween`]. `progress(done, total)` is called
 /// as frames are tracked and returns false to cancel ([`SolveError::Cancelled`]; the solution
 /// is then partly tracked). A span whose frames cannot be had keeps the interpolation (listed
-/// in the stats); the rest is still tracked.
+/// in the stats); the rest is still tracked. Spans found in `cache` (same end clicks) keep
+/// their 2D tracks, and the new ones are added to it.
 pub fn track_solution(
     project: &Project,
     clip: &ClipInfo,
     solution: &mut Solution,
     frames: &mut dyn GrayFrames,
     settings: &InbetweenSettings,
+    cache: &mut TrackCache,
     progress: &mut dyn FnMut(u64, u64) -> bool,
 ) -> Result<TrackingStats, SolveError> {
     let mut stats = TrackingStats::default();
+    cache.start();
     let actor_count = solution.actors.len() as u64;
     for (index, actor) in solution.actors.iter_mut().enumerate() {
         let mut poses: Vec<_> = actor.poses.iter().map(|(pose, _)| *pose).collect();
@@ -139,6 +151,7 @@ pub fn track_solution(
             &mut poses,
             frames,
             settings,
+            cache,
             &mut actor_progress,
         )
         .map_err(|_| SolveError::Cancelled)?;
@@ -149,8 +162,10 @@ pub fn track_solution(
         stats.frames_decoded += actor_stats.frames_decoded;
         stats.frames_fitted += actor_stats.frames_fitted;
         stats.tracked_joint_frames += actor_stats.tracked_joint_frames;
+        stats.spans_from_cache += actor_stats.spans_from_cache;
         stats.inbetween_joint_frames += actor_stats.inbetween_joint_frames;
         stats.untracked_spans.extend(actor_stats.untracked_spans);
     }
+    cache.keep_only_used();
     Ok(stats)
 }
