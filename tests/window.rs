@@ -292,3 +292,61 @@ fn the_window_tracks_the_inbetweens_in_the_video() {
         std::fs::read(demo.join("balancing.mocap.json")).unwrap()
     );
 }
+
+/// The Export menu's overlay video is written on a thread of its own while the window goes on
+/// (progress in the menu bar), and plays with every frame; the ergonomics summary is written
+/// too.
+#[test]
+fn the_window_exports_the_overlay_video_without_waiting_for_it() {
+    use mocap_annotator::app::ExportKind;
+    let dir = tempfile::tempdir().unwrap();
+    let demo = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("assets/demo");
+    for file in ["balancing.mocap.json", "cam01.mp4"] {
+        std::fs::copy(demo.join(file), dir.path().join(file)).unwrap();
+    }
+    let path = dir.path().join("balancing.mocap.json");
+    let mut harness = Harness::builder()
+        .with_size([1400.0, 860.0])
+        .with_max_steps(60)
+        .wgpu()
+        .build_eframe(|cc| AnnotatorApp::new(cc, Some(&path)));
+    let deadline = std::time::Instant::now() + Duration::from_secs(120);
+    while harness.state().solution().is_none() {
+        assert!(std::time::Instant::now() < deadline, "no solution");
+        harness.step();
+        std::thread::sleep(Duration::from_millis(50));
+    }
+    let summary = dir.path().join("ergonomics.json");
+    harness
+        .state_mut()
+        .export(ExportKind::ErgonomicsSummary, &summary);
+    let text = std::fs::read_to_string(&summary).unwrap();
+    assert!(text.contains("rula"), "{text}");
+    let video = dir.path().join("overlay.mp4");
+    harness.state_mut().export(ExportKind::OverlayVideo, &video);
+    assert!(harness.state().overlay_export_progress().is_some());
+    let deadline = std::time::Instant::now() + Duration::from_secs(300);
+    while harness.state().overlay_export_progress().is_some() {
+        assert!(
+            std::time::Instant::now() < deadline,
+            "the overlay video took too long"
+        );
+        harness.step();
+        std::thread::sleep(Duration::from_millis(100));
+    }
+    assert!(
+        harness
+            .state()
+            .status()
+            .starts_with("Exported the overlay video"),
+        "{}",
+        harness.state().status()
+    );
+    let probe = std::process::Command::new("ffprobe")
+        .args(["-v", "error", "-select_streams", "v:0", "-count_frames"])
+        .args(["-show_entries", "stream=nb_read_frames", "-of", "csv=p=0"])
+        .arg(&video)
+        .output()
+        .unwrap();
+    assert_eq!(String::from_utf8_lossy(&probe.stdout).trim(), "100");
+}

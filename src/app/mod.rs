@@ -23,10 +23,11 @@ use eframe::egui::{self, Color32, Key, Modifiers, PointerButton, Pos2, Rect, Sen
 use eframe::egui_wgpu;
 
 use crate::body::Joint;
-use crate::export::angles_csv::angles_csv;
+use crate::export::angles_csv::{angles_csv, ergonomics_summary_json};
 use crate::export::bvh::{BvhSettings, actor_bvh, bvh_file_stem};
 use crate::export::cameras_json::cameras_json;
 use crate::export::joints_csv::joints_csv;
+use crate::export::overlay_video::write_overlay_video;
 use crate::export::write_file_atomic;
 use crate::geometry::calibration::CalibrationError;
 use crate::motion::{JointOrigin, Solution, SolveError};
@@ -168,6 +169,7 @@ pub struct AnnotatorApp {
     stats: Stats,
     stats_path: Option<PathBuf>,
     egui_ctx: egui::Context,
+    overlay_export: Option<OverlayExport>,
 }
 
 impl std::fmt::Debug for AnnotatorApp {
@@ -193,6 +195,19 @@ pub enum ExportKind {
     Joints,
     Angles,
     Cameras,
+    /// The share of time in each RULA / REBA level (JSON).
+    ErgonomicsSummary,
+    /// The video with the overlay drawn over it (H.264 mp4), made on a thread of its own.
+    OverlayVideo,
+}
+
+/// An overlay video being written on its own thread.
+#[derive(Debug)]
+struct OverlayExport {
+    path: PathBuf,
+    /// Frames done, in thousandths of the clip.
+    progress: Arc<std::sync::atomic::AtomicU64>,
+    done: std::sync::mpsc::Receiver<Result<(), String>>,
 }
 
 #[derive(Debug, Clone)]
@@ -307,6 +322,7 @@ impl AnnotatorApp {
             stats: Stats::default(),
             stats_path: std::env::var_os("MOCAP_ANNOTATOR_STATS").map(PathBuf::from),
             egui_ctx: ctx,
+            overlay_export: None,
         };
         if let Some(file) = file {
             app.open_path(file);
@@ -649,6 +665,93 @@ impl AnnotatorApp {
         }
     }
 
+    /// Starts writing the overlay video on a thread of its own (progress in the menu bar).
+    fn start_overlay_export(&mut self, path: &Path) {
+        let (Some(doc), Some(clip), Some(solution)) = (&self.doc, self.clip, &self.solution) else {
+            return;
+        };
+        if self.overlay_export.is_some() {
+            self.status = "An overlay video is being written already.".into();
+            return;
+        }
+        let project = doc.project.clone();
+        // A relative video path is relative to the project's folder (or, before the first
+        // save, to the folder the program runs in).
+        let project_path = doc
+            .path
+            .clone()
+            .unwrap_or_else(|| PathBuf::from("untitled.mocap.json"));
+        let solution = Arc::clone(solution);
+        let progress = Arc::new(std::sync::atomic::AtomicU64::new(0));
+        let (done_tx, done_rx) = std::sync::mpsc::channel();
+        let (thread_progress, target, ctx) = (
+            Arc::clone(&progress),
+            path.to_path_buf(),
+            self.egui_ctx.clone(),
+        );
+        let spawned = std::thread::Builder::new()
+            .name("overlay video".into())
+            .spawn(move || {
+                let mut report = |done: u64, total: u64| {
+                    thread_progress.store(
+                        1000 * done / total.max(1),
+                        std::sync::atomic::Ordering::SeqCst,
+                    );
+                    ctx.request_repaint();
+                };
+                let result = write_overlay_video(
+                    &project,
+                    &project_path,
+                    &solution,
+                    &clip,
+                    &target,
+                    &mut report,
+                )
+                .map_err(|e| e.to_string());
+                let _ = done_tx.send(result);
+                ctx.request_repaint();
+            });
+        match spawned {
+            Ok(_) => {
+                self.overlay_export = Some(OverlayExport {
+                    path: path.to_path_buf(),
+                    progress,
+                    done: done_rx,
+                });
+                self.status = format!("Writing the overlay video {}…", path.display());
+            }
+            Err(e) => self.status = format!("Export failed: cannot start a thread: {e}"),
+        }
+    }
+
+    /// Takes the overlay video's result when it is written.
+    fn poll_overlay_export(&mut self) {
+        let Some(export) = &self.overlay_export else {
+            return;
+        };
+        match export.done.try_recv() {
+            Ok(result) => {
+                self.status = match result {
+                    Ok(()) => format!("Exported the overlay video to {}", export.path.display()),
+                    Err(e) => format!("Export failed: {}: {e}", export.path.display()),
+                };
+                self.overlay_export = None;
+            }
+            Err(std::sync::mpsc::TryRecvError::Empty) => {}
+            Err(std::sync::mpsc::TryRecvError::Disconnected) => {
+                self.status = "Export failed: the overlay video's thread stopped.".into();
+                self.overlay_export = None;
+            }
+        }
+    }
+
+    /// The overlay video's progress (0 to 1) while it is being written.
+    pub fn overlay_export_progress(&self) -> Option<f32> {
+        self.overlay_export
+            .as_ref()
+            .map(|e| e.progress.load(std::sync::atomic::Ordering::SeqCst) as f32 / 1000.0)
+    }
+
     /// Writes one export of the current solution.
     pub fn export(&mut self, kind: ExportKind, path: &Path) {
         let (Some(_), Some(clip)) = (&self.doc, self.clip) else {
@@ -658,10 +761,19 @@ impl AnnotatorApp {
             self.status = "Nothing to export yet: the solve has not succeeded.".into();
             return;
         };
+        if kind == ExportKind::OverlayVideo {
+            self.start_overlay_export(path);
+            return;
+        }
         let result: Result<usize, String> = (|| {
             let actors = solution.all_actors().map_err(|e| e.to_string())?;
             let mut files: Vec<(PathBuf, Vec<u8>)> = Vec::new();
             match kind {
+                ExportKind::OverlayVideo => {}
+                ExportKind::ErgonomicsSummary => files.push((
+                    path.into(),
+                    ergonomics_summary_json(actors, clip.frame_count).into_bytes(),
+                )),
                 ExportKind::Joints => files.push((
                     path.into(),
                     joints_csv(actors, clip.frame_count, false).into_bytes(),
@@ -718,6 +830,8 @@ impl AnnotatorApp {
             PromptKind::Export(ExportKind::Joints) => "joints.csv".into(),
             PromptKind::Export(ExportKind::Angles) => "angles.csv".into(),
             PromptKind::Export(ExportKind::Cameras) => "cameras.json".into(),
+            PromptKind::Export(ExportKind::ErgonomicsSummary) => "ergonomics.json".into(),
+            PromptKind::Export(ExportKind::OverlayVideo) => "overlay.mp4".into(),
         };
         self.path_prompt = Some(PathPrompt {
             kind,
@@ -1240,6 +1354,8 @@ impl AnnotatorApp {
                     ("Joint positions (CSV)…", ExportKind::Joints),
                     ("Angles (CSV)…", ExportKind::Angles),
                     ("Cameras (JSON)…", ExportKind::Cameras),
+                    ("Ergonomics summary (JSON)…", ExportKind::ErgonomicsSummary),
+                    ("Overlay video (MP4)…", ExportKind::OverlayVideo),
                 ] {
                     if ui.add_enabled(ready, egui::Button::new(label)).clicked() {
                         ui.close();
@@ -1254,6 +1370,14 @@ impl AnnotatorApp {
                 }
             });
             ui.with_layout(egui::Layout::right_to_left(egui::Align::Center), |ui| {
+                if let Some(done) = self.overlay_export_progress() {
+                    ui.add(
+                        egui::ProgressBar::new(done)
+                            .desired_width(120.0)
+                            .show_percentage(),
+                    );
+                    ui.label("writing the overlay video");
+                }
                 if self.solver.is_busy() {
                     if ui.small_button("Cancel").clicked() {
                         self.solver.cancel();
@@ -2129,6 +2253,7 @@ impl eframe::App for AnnotatorApp {
         }
 
         self.poll_solver();
+        self.poll_overlay_export();
         if self.solver.tracking_progress().is_some() {
             // The progress bar moves without input.
             ctx.request_repaint_after(Duration::from_millis(200));
