@@ -145,8 +145,10 @@ fn every_shared_clip_decodes_the_same_frames_as_ffmpeg() {
 fn interlaced_video_is_deinterlaced_as_ffmpeg_s_bwdif_does() {
     let dir = tempfile::tempdir().unwrap();
     // An MPEG program stream (DVD, broadcast archives) and a transport stream (DVB captures):
-    // their timestamps do not start at 0, which a timestamp seek to the first frame missed.
-    for container in ["mpg", "ts"] {
+    // their timestamps do not start at 0, which a timestamp seek to the first frame missed;
+    // AVI: no presentation timestamps at all (the decoder's delay shifted the guessed ones by
+    // a frame), so its frames are counted.
+    for container in ["mpg", "ts", "avi"] {
         let clip = dir.path().join(format!("576i.{container}"));
         let status = Command::new("ffmpeg")
             .args([
@@ -214,6 +216,7 @@ fn avi_mjpeg_mov_and_mpeg2_decode_the_same_frames_as_ffmpeg() {
         ("h264.mov", "libx264"),
         ("mpeg2.mpg", "mpeg2video"),
         ("mpeg2.mkv", "mpeg2video"),
+        ("mpeg2.avi", "mpeg2video"),
     ] {
         let clip = dir.path().join(name);
         let status = Command::new("ffmpeg")

@@ -56,6 +56,12 @@ pub struct VideoDecoder {
     key_pts: Vec<i64>,
     /// Index of the frame the decoder produced last, if it has not been moved since.
     last_decoded: Option<u64>,
+    /// No packet carries a presentation timestamp (AVI): frames are numbered by counting
+    /// them from the key frame decoding started at, not by their guessed timestamps (which
+    /// a decoder's delay shifts by a frame).
+    count_frames: bool,
+    /// With `count_frames`: the index of the next frame out of the decoder.
+    next_counted: Option<u64>,
     /// For interlaced video: the bwdif filter the decoded frames go through, rebuilt after
     /// every seek (it keeps the neighbouring frames), and whether it has been told the
     /// stream ended.
@@ -195,6 +201,7 @@ impl VideoDecoder {
         let mut frame_pts = Vec::new();
         let mut key_pts = Vec::new();
         let mut reorder_delay = 0;
+        let mut any_pts = false;
         let mut packet = ffmpeg::Packet::empty();
         let mut failures = 0;
         loop {
@@ -209,6 +216,7 @@ impl VideoDecoder {
                     // reordering delay seen on the packets that have both.
                     let pts = match (packet.pts(), packet.dts()) {
                         (Some(pts), dts) => {
+                            any_pts = true;
                             if let Some(dts) = dts {
                                 reorder_delay = pts - dts;
                             }
@@ -232,6 +240,7 @@ impl VideoDecoder {
             }
         }
         drop(scan);
+        let count_frames = !any_pts;
         frame_pts.sort_unstable();
         frame_pts.dedup();
         key_pts.sort_unstable();
@@ -298,6 +307,8 @@ impl VideoDecoder {
             frame_pts,
             key_pts,
             last_decoded: None,
+            count_frames,
+            next_counted: None,
             deinterlacer: None,
         };
         // Interlaced? The first frame's flag says (containers seldom do); then the frames go
@@ -370,6 +381,9 @@ impl VideoDecoder {
         }
         self.decoder.flush();
         self.last_decoded = None;
+        self.next_counted = self
+            .count_frames
+            .then(|| self.frame_pts.partition_point(|&p| p < key) as u64);
         if let Some(deinterlacer) = &mut self.deinterlacer {
             deinterlacer.reset()?;
         }
@@ -522,9 +536,17 @@ impl VideoDecoder {
         loop {
             // Take every frame the decoder has ready.
             while self.receive(&mut decoded) {
-                let pts = decoded.timestamp().or(decoded.pts());
-                let Some(pts) = pts else { continue };
-                let got = self.index_of_pts(pts);
+                let got = match self.next_counted {
+                    Some(counted) => {
+                        self.next_counted = Some(counted + 1);
+                        counted
+                    }
+                    None => {
+                        let pts = decoded.timestamp().or(decoded.pts());
+                        let Some(pts) = pts else { continue };
+                        self.index_of_pts(pts)
+                    }
+                };
                 self.last_decoded = Some(got);
                 if got < index {
                     continue;
