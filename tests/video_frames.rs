@@ -92,6 +92,19 @@ fn ffprobe_frame_count(path: &Path) -> u64 {
         .unwrap()
 }
 
+/// A clip made by FFmpeg from its moving test pattern: `source` (size and rate), `frames`
+/// frames, then `args` (filters and codec), written to `path`.
+fn make_clip(path: &Path, source: &str, frames: u32, args: &[&str]) {
+    let status = Command::new("ffmpeg")
+        .args(["-v", "error", "-f", "lavfi", "-i", source])
+        .args(["-frames:v", &frames.to_string()])
+        .args(args)
+        .arg(path)
+        .status()
+        .expect("ffmpeg runs");
+    assert!(status.success(), "{}", path.display());
+}
+
 /// Mean absolute difference per channel (the two paths convert YUV to RGB with the same
 /// swscale, so frames agree to rounding; a wrong frame differs by far more).
 fn mean_difference(a: &[u8], b: &[u8]) -> f64 {
@@ -150,17 +163,13 @@ fn interlaced_video_is_deinterlaced_as_ffmpeg_s_bwdif_does() {
     // a frame), so its frames are counted.
     for container in ["mpg", "ts", "avi"] {
         let clip = dir.path().join(format!("576i.{container}"));
-        let status = Command::new("ffmpeg")
-            .args([
-                "-v",
-                "error",
-                "-f",
-                "lavfi",
-                "-i",
-                "testsrc2=size=720x576:rate=50",
-            ])
-            .args(["-frames:v", "40", "-vf", "interlace=scan=tff"])
-            .args([
+        make_clip(
+            &clip,
+            "testsrc2=size=720x576:rate=50",
+            40,
+            &[
+                "-vf",
+                "interlace=scan=tff",
                 "-flags",
                 "+ilme+ildct",
                 "-top",
@@ -169,12 +178,10 @@ fn interlaced_video_is_deinterlaced_as_ffmpeg_s_bwdif_does() {
                 "mpeg2video",
                 "-b:v",
                 "8M",
-            ])
-            .args(["-g", "12"])
-            .arg(&clip)
-            .status()
-            .expect("ffmpeg runs");
-        assert!(status.success());
+                "-g",
+                "12",
+            ],
+        );
         let mut decoder = VideoDecoder::open(&clip).unwrap();
         let info = decoder.info().clone();
         assert!(info.interlaced, "{container}");
@@ -219,29 +226,12 @@ fn avi_mjpeg_mov_and_mpeg2_decode_the_same_frames_as_ffmpeg() {
         ("mpeg2.avi", "mpeg2video"),
     ] {
         let clip = dir.path().join(name);
-        let status = Command::new("ffmpeg")
-            .args([
-                "-v",
-                "error",
-                "-f",
-                "lavfi",
-                "-i",
-                "testsrc2=size=640x360:rate=25",
-            ])
-            .args([
-                "-frames:v",
-                "30",
-                "-pix_fmt",
-                "yuv420p",
-                "-g",
-                "10",
-                "-c:v",
-                codec,
-            ])
-            .arg(&clip)
-            .status()
-            .expect("ffmpeg runs");
-        assert!(status.success(), "{name}");
+        make_clip(
+            &clip,
+            "testsrc2=size=640x360:rate=25",
+            30,
+            &["-pix_fmt", "yuv420p", "-g", "10", "-c:v", codec],
+        );
         let mut decoder = VideoDecoder::open(&clip).unwrap();
         assert_eq!(decoder.info().frame_count, 30, "{name}");
         assert_eq!(ffprobe_frame_count(&clip), 30, "{name}");

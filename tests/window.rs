@@ -250,17 +250,24 @@ fn the_help_panel_lists_the_shortcuts() {
     assert!(harness.query_by_label("undo / redo").is_some());
 }
 
-/// The demo opened in the window: once its video is open, the solver thread follows the full
-/// solve with the in-betweens tracked in the video, as `solve` does headless.
-#[test]
-fn the_window_tracks_the_inbetweens_in_the_video() {
-    use mocap_annotator::motion::JointOrigin;
+/// A copy of the demo (project and video) in a temporary folder, and the project's path.
+fn demo_copy() -> (tempfile::TempDir, std::path::PathBuf) {
     let dir = tempfile::tempdir().unwrap();
     let demo = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("assets/demo");
     for file in ["balancing.mocap.json", "cam01.mp4"] {
         std::fs::copy(demo.join(file), dir.path().join(file)).unwrap();
     }
     let path = dir.path().join("balancing.mocap.json");
+    (dir, path)
+}
+
+/// The demo opened in the window: once its video is open, the solver thread follows the full
+/// solve with the in-betweens tracked in the video, as `solve` does headless.
+#[test]
+fn the_window_tracks_the_inbetweens_in_the_video() {
+    use mocap_annotator::motion::JointOrigin;
+    let (_dir, path) = demo_copy();
+    let demo = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("assets/demo");
     let mut harness = Harness::builder()
         .with_size([1400.0, 860.0])
         .with_max_steps(60)
@@ -299,12 +306,7 @@ fn the_window_tracks_the_inbetweens_in_the_video() {
 #[test]
 fn the_window_exports_the_overlay_video_without_waiting_for_it() {
     use mocap_annotator::app::ExportKind;
-    let dir = tempfile::tempdir().unwrap();
-    let demo = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("assets/demo");
-    for file in ["balancing.mocap.json", "cam01.mp4"] {
-        std::fs::copy(demo.join(file), dir.path().join(file)).unwrap();
-    }
-    let path = dir.path().join("balancing.mocap.json");
+    let (dir, path) = demo_copy();
     let mut harness = Harness::builder()
         .with_size([1400.0, 860.0])
         .with_max_steps(60)

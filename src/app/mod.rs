@@ -88,6 +88,16 @@ struct Stats {
     edit_started: Option<Instant>,
 }
 
+/// A progress bar with what it measures, for the menu bar (laid out right to left).
+fn progress_bar(ui: &mut egui::Ui, done: f32, what: &str) {
+    ui.add(
+        egui::ProgressBar::new(done)
+            .desired_width(120.0)
+            .show_percentage(),
+    );
+    ui.label(what);
+}
+
 /// What the solution says of the skeleton joint drawn nearest to `point_in_image` on
 /// `frame` (within `radius_px`): where its value came from, the track's confidence and the
 /// reprojection error against its 2D target.
@@ -1371,26 +1381,14 @@ impl AnnotatorApp {
             });
             ui.with_layout(egui::Layout::right_to_left(egui::Align::Center), |ui| {
                 if let Some(done) = self.overlay_export_progress() {
-                    ui.add(
-                        egui::ProgressBar::new(done)
-                            .desired_width(120.0)
-                            .show_percentage(),
-                    );
-                    ui.label("writing the overlay video");
+                    progress_bar(ui, done, "writing the overlay video");
                 }
                 if self.solver.is_busy() {
                     if ui.small_button("Cancel").clicked() {
                         self.solver.cancel();
                     }
                     match self.solver.tracking_progress() {
-                        Some(done) => {
-                            ui.add(
-                                egui::ProgressBar::new(done)
-                                    .desired_width(120.0)
-                                    .show_percentage(),
-                            );
-                            ui.label("tracking the in-betweens");
-                        }
+                        Some(done) => progress_bar(ui, done, "tracking the in-betweens"),
                         None => {
                             ui.spinner();
                             ui.label("solving…");
@@ -1873,18 +1871,6 @@ impl AnnotatorApp {
             // The in-betweens: the share of joints whose track was lost (only interpolated),
             // or the tracked joints' reprojection error, in 8 steps, runs of equal steps
             // drawn as one.
-            let frame_count = solution
-                .actors
-                .iter()
-                .filter(|a| {
-                    a.traces
-                        .iter()
-                        .flatten()
-                        .any(|t| t.origin == JointOrigin::Tracked)
-                })
-                .map(|a| a.traces.len())
-                .max()
-                .unwrap_or(0);
             // Only the actors whose in-betweens were tracked (without a video every
             // in-between is interpolated, which is no fault of the frame's).
             let tracked_actors: Vec<_> = solution
@@ -1897,6 +1883,11 @@ impl AnnotatorApp {
                         .any(|t| t.origin == JointOrigin::Tracked)
                 })
                 .collect();
+            let frame_count = tracked_actors
+                .iter()
+                .map(|a| a.traces.len())
+                .max()
+                .unwrap_or(0);
             let step_of = |frame: usize| -> Option<u8> {
                 let mut worst: Option<f32> = None;
                 for actor in &tracked_actors {

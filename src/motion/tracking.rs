@@ -676,16 +676,21 @@ mod tests {
         }
     }
 
-    #[test]
-    fn a_grid_of_samples_is_the_samples_one_by_one() {
-        let image = texture(60, 50, 0.0, 0.0);
-        let level = Level {
-            width: 60,
-            height: 50,
+    /// Level 0 of a whole image.
+    fn level_of(image: &GrayImage) -> Level {
+        Level {
+            width: image.width as usize,
+            height: image.height as usize,
             origin_x: 0.0,
             origin_y: 0.0,
             values: image.pixels.iter().map(|&v| f32::from(v)).collect(),
-        };
+        }
+    }
+
+    #[test]
+    fn a_grid_of_samples_is_the_samples_one_by_one() {
+        let image = texture(60, 50, 0.0, 0.0);
+        let level = level_of(&image);
         for (x, y) in [(20.3, 30.7), (7.0, 8.0), (50.99, 40.5), (9.5, 9.25)] {
             let grid = level.grid(x, y, 7).unwrap();
             let mut k = 0;
@@ -705,13 +710,7 @@ mod tests {
     #[test]
     fn the_separable_halving_is_the_three_by_three_kernel() {
         let image = texture(101, 77, 0.3, 0.0);
-        let level = Level {
-            width: 101,
-            height: 77,
-            origin_x: 0.0,
-            origin_y: 0.0,
-            values: image.pixels.iter().map(|&v| f32::from(v)).collect(),
-        };
+        let level = level_of(&image);
         let halved = level.halved();
         assert_eq!((halved.width, halved.height), (51, 39));
         let at = |x: isize, y: isize| {
