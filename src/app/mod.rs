@@ -1054,7 +1054,12 @@ impl AnnotatorApp {
                         fps: info.fps,
                         frame_count: info.frame_count,
                     };
-                    opened = Some((clip, info.codec.clone()));
+                    let codec = if info.interlaced {
+                        format!("{}, interlaced: deinterlaced by bwdif", info.codec)
+                    } else {
+                        info.codec.clone()
+                    };
+                    opened = Some((clip, codec));
                     video.info = Some(info);
                 }
                 FrameReply::Opened(Err(error)) => {

@@ -317,8 +317,9 @@ impl VideoDecoder {
             && first.is_interlaced()
         {
             let args = Deinterlacer::args_for(&first, this.time_base, this.decoder.aspect_ratio());
-            this.deinterlacer = Some(Deinterlacer::new(args).map_err(open_error)?);
-            this.info.interlaced = true;
+            // An FFmpeg without bwdif leaves the frames as they are, still usable.
+            this.deinterlacer = Deinterlacer::new(args).ok();
+            this.info.interlaced = this.deinterlacer.is_some();
         }
         this.last_decoded = None;
         Ok(this)

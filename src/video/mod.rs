@@ -119,7 +119,8 @@ pub struct VideoInfo {
     pub rotation_ccw_deg: i32,
     /// Width / height of one pixel (1 for square pixels).
     pub sample_aspect_ratio: f64,
-    /// Interlaced (two fields per frame): the frames are deinterlaced by FFmpeg's bwdif.
+    /// Interlaced (two fields per frame) and deinterlaced by FFmpeg's bwdif (false when this
+    /// FFmpeg has no bwdif: the frames then come as they are).
     pub interlaced: bool,
     /// The stream's codec, for messages ("h264", "vp9", "png").
     pub codec: String,
