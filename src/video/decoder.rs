@@ -573,6 +573,18 @@ impl VideoDecoder {
                 Ok(()) => {
                     read_failures = 0;
                     if packet.stream() == self.stream_index {
+                        // Frames shown before the target that no other frame refers to
+                        // (most B-frames) need not be decoded at all on the way to it;
+                        // never with the deinterlacer, whose output depends on the frame
+                        // before the target, nor where the container gives no times.
+                        let before_target = !self.count_frames
+                            && self.deinterlacer.is_none()
+                            && packet.pts().is_some_and(|pts| pts < target_pts);
+                        self.decoder.skip_frame(if before_target {
+                            ffmpeg::Discard::NonReference
+                        } else {
+                            ffmpeg::Discard::Default
+                        });
                         // A damaged packet is skipped; the frames that decode stay usable.
                         let _ = self.decoder.send_packet(&packet);
                     }
