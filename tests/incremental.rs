@@ -2,23 +2,30 @@
 //! one joint moved on one key-frame, and only the spans that key-frame bounds change; every
 //! other frame keeps its tracked pose and its trace.
 
+#![allow(clippy::unwrap_used, clippy::expect_used)] // test code: a failed unwrap is a failed test
+
 use std::path::Path;
 
 use mocap_annotator::motion::incremental::refit_edited_keyframe;
 use mocap_annotator::motion::{InbetweenSettings, JointOrigin, solve_project_tracked};
-use mocap_annotator::project::load_project;
+use mocap_annotator::project::{ClipInfo, Project, load_project};
 use mocap_annotator::video::FrameSource;
 
-#[test]
-fn an_edit_resolves_only_the_spans_of_its_keyframe() {
+/// The demo project, its clip and its video.
+fn demo() -> (Project, ClipInfo, FrameSource) {
     let path = Path::new(concat!(
         env!("CARGO_MANIFEST_DIR"),
         "/assets/demo/balancing.mocap.json"
     ));
-    let mut project = load_project(path).unwrap();
+    let project = load_project(path).unwrap();
     let clip = project.clip().unwrap();
-    let video = path.with_file_name("cam01.mp4");
-    let mut frames = FrameSource::open(&video, clip.fps).unwrap();
+    let frames = FrameSource::open(&path.with_file_name("cam01.mp4"), clip.fps).unwrap();
+    (project, clip, frames)
+}
+
+#[test]
+fn an_edit_resolves_only_the_spans_of_its_keyframe() {
+    let (mut project, clip, mut frames) = demo();
     let (solution, stats) = solve_project_tracked(
         &project,
         &clip,
@@ -91,17 +98,10 @@ fn an_edit_resolves_only_the_spans_of_its_keyframe() {
 #[test]
 fn a_track_cache_tracks_again_only_the_spans_an_edit_touched() {
     use mocap_annotator::motion::{TrackCache, solve_project, track_solution};
-    let path = Path::new(concat!(
-        env!("CARGO_MANIFEST_DIR"),
-        "/assets/demo/balancing.mocap.json"
-    ));
-    let mut project = load_project(path).unwrap();
-    let clip = project.clip().unwrap();
-    let video = path.with_file_name("cam01.mp4");
-    let mut frames = FrameSource::open(&video, clip.fps).unwrap();
+    let (mut project, clip, mut frames) = demo();
     let settings = InbetweenSettings::default();
     let mut cache = TrackCache::default();
-    let mut tracked = |project: &mocap_annotator::project::Project, cache: &mut TrackCache| {
+    let mut tracked = |project: &Project, cache: &mut TrackCache| {
         let mut solution = solve_project(project, &clip).unwrap();
         let stats = track_solution(
             project,

@@ -98,6 +98,58 @@ fn progress_bar(ui: &mut egui::Ui, done: f32, what: &str) {
     ui.label(what);
 }
 
+/// The quality of every in-between, for the timeline's strip, in 8 steps (0 good … 7 bad):
+/// the share of joints whose track was lost (only interpolated), or the tracked joints'
+/// reprojection error, the worse over the actors; None on key-frames and where no actor was
+/// tracked (without a video every in-between is interpolated, which is no fault of the
+/// frame's).
+fn inbetween_quality_steps(solution: &Solution) -> Vec<Option<u8>> {
+    let tracked_actors: Vec<_> = solution
+        .actors
+        .iter()
+        .filter(|a| {
+            a.traces
+                .iter()
+                .flatten()
+                .any(|t| t.origin == JointOrigin::Tracked)
+        })
+        .collect();
+    let frame_count = tracked_actors
+        .iter()
+        .map(|a| a.traces.len())
+        .max()
+        .unwrap_or(0);
+    let step_of = |frame: usize| -> Option<u8> {
+        let mut worst: Option<f32> = None;
+        for actor in &tracked_actors {
+            let Some(trace) = actor.traces.get(frame) else {
+                continue;
+            };
+            if trace
+                .iter()
+                .any(|t| matches!(t.origin, JointOrigin::Clicked | JointOrigin::Estimated))
+            {
+                return None;
+            }
+            let lost = trace
+                .iter()
+                .filter(|t| t.origin == JointOrigin::Interpolated)
+                .count() as f32
+                / trace.len().max(1) as f32;
+            let errors: Vec<f64> = trace.iter().filter_map(|t| t.reprojection_px).collect();
+            let error = if errors.is_empty() {
+                0.0
+            } else {
+                ((errors.iter().sum::<f64>() / errors.len() as f64 - 2.0) / 10.0) as f32
+            };
+            let t = lost.max(error);
+            worst = Some(worst.map_or(t, |w: f32| w.max(t)));
+        }
+        worst.map(|t| (t.clamp(0.0, 1.0) * 7.0).round() as u8)
+    };
+    (0..frame_count).map(step_of).collect()
+}
+
 /// What the solution says of the skeleton joint drawn nearest to `point_in_image` on
 /// `frame` (within `radius_px`): where its value came from, the track's confidence and the
 /// reprojection error against its 2D target.
@@ -109,7 +161,7 @@ fn hovered_joint_text(
 ) -> Option<String> {
     let camera = &solution.cameras.get(frame)?.camera;
     let target = nalgebra::Point2::new(point_in_image[0], point_in_image[1]);
-    let mut best: Option<(f64, &str, Joint)> = None;
+    let mut best: Option<(f64, &crate::motion::ActorSolution, Joint)> = None;
     for actor in &solution.actors {
         let Some(joints) = actor.joints(frame) else {
             continue;
@@ -120,14 +172,13 @@ fn hovered_joint_text(
             };
             let distance = (p - target).norm();
             if distance <= radius_px && best.is_none_or(|(d, ..)| distance < d) {
-                best = Some((distance, &actor.actor_id, joint));
+                best = Some((distance, actor, joint));
             }
         }
     }
-    let (_, actor_id, joint) = best?;
-    let actor = solution.actors.iter().find(|a| a.actor_id == actor_id)?;
+    let (_, actor, joint) = best?;
     let trace = actor.traces.get(frame).map(|t| t[joint.index()]);
-    let mut text = format!("{} ({actor_id})", joint.name());
+    let mut text = format!("{} ({})", joint.name(), actor.actor_id);
     match trace {
         Some(trace) => {
             text.push_str(&format!(": {}", trace.origin.name()));
@@ -180,6 +231,8 @@ pub struct AnnotatorApp {
     stats_path: Option<PathBuf>,
     egui_ctx: egui::Context,
     overlay_export: Option<OverlayExport>,
+    /// The timeline's in-between quality steps of a solution.
+    inbetween_quality: Option<(Arc<Solution>, Vec<Option<u8>>)>,
 }
 
 impl std::fmt::Debug for AnnotatorApp {
@@ -333,6 +386,7 @@ impl AnnotatorApp {
             stats_path: std::env::var_os("MOCAP_ANNOTATOR_STATS").map(PathBuf::from),
             egui_ctx: ctx,
             overlay_export: None,
+            inbetween_quality: None,
         };
         if let Some(file) = file {
             app.open_path(file);
@@ -1872,58 +1926,26 @@ impl AnnotatorApp {
             let t = t.clamp(0.0, 1.0);
             Color32::from_rgb((60.0 + 195.0 * t) as u8, (200.0 - 150.0 * t) as u8, 60)
         };
-        if let Some(solution) = &self.solution {
-            // The in-betweens: the share of joints whose track was lost (only interpolated),
-            // or the tracked joints' reprojection error, in 8 steps, runs of equal steps
-            // drawn as one.
-            // Only the actors whose in-betweens were tracked (without a video every
-            // in-between is interpolated, which is no fault of the frame's).
-            let tracked_actors: Vec<_> = solution
-                .actors
-                .iter()
-                .filter(|a| {
-                    a.traces
-                        .iter()
-                        .flatten()
-                        .any(|t| t.origin == JointOrigin::Tracked)
-                })
-                .collect();
-            let frame_count = tracked_actors
-                .iter()
-                .map(|a| a.traces.len())
-                .max()
-                .unwrap_or(0);
-            let step_of = |frame: usize| -> Option<u8> {
-                let mut worst: Option<f32> = None;
-                for actor in &tracked_actors {
-                    let Some(trace) = actor.traces.get(frame) else {
-                        continue;
-                    };
-                    if trace
-                        .iter()
-                        .any(|t| matches!(t.origin, JointOrigin::Clicked | JointOrigin::Estimated))
-                    {
-                        return None;
-                    }
-                    let lost = trace
-                        .iter()
-                        .filter(|t| t.origin == JointOrigin::Interpolated)
-                        .count() as f32
-                        / trace.len().max(1) as f32;
-                    let errors: Vec<f64> = trace.iter().filter_map(|t| t.reprojection_px).collect();
-                    let error = if errors.is_empty() {
-                        0.0
-                    } else {
-                        ((errors.iter().sum::<f64>() / errors.len() as f64 - 2.0) / 10.0) as f32
-                    };
-                    let t = lost.max(error);
-                    worst = Some(worst.map_or(t, |w: f32| w.max(t)));
-                }
-                worst.map(|t| (t.clamp(0.0, 1.0) * 7.0).round() as u8)
-            };
+        let solution = self.solution.clone();
+        if let Some(solution) = &solution {
+            // The in-betweens' quality, worked out once per solution (not every repaint).
+            if !self
+                .inbetween_quality
+                .as_ref()
+                .is_some_and(|(of, _)| Arc::ptr_eq(of, solution))
+            {
+                self.inbetween_quality =
+                    Some((Arc::clone(solution), inbetween_quality_steps(solution)));
+            }
+            let steps = self
+                .inbetween_quality
+                .as_ref()
+                .map(|(_, steps)| steps.as_slice())
+                .unwrap_or_default();
+            let frame_count = steps.len();
             let mut run: Option<(usize, u8)> = None;
             for frame in 0..=frame_count {
-                let step = (frame < frame_count).then(|| step_of(frame)).flatten();
+                let step = steps.get(frame).copied().flatten();
                 let same = matches!((run, step), (Some((_, a)), Some(b)) if a == b);
                 if same {
                     continue;

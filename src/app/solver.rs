@@ -216,8 +216,8 @@ fn run(requests: Receiver<Request>, replies: Sender<SolveReply>, notify: Notify,
         wanted,
         tracking,
     } = shared;
-    // The video stays open from one request to the next.
-    let mut source: Option<(PathBuf, GrayReadAhead)> = None;
+    // The video stays open from one request to the next (None: it could not be opened).
+    let mut source: Option<(PathBuf, Option<GrayReadAhead>)> = None;
     // The 2D tracks of the spans tracked so far in that video.
     let mut cache = TrackCache::default();
     while let Ok(mut request) = requests.recv() {
@@ -260,29 +260,37 @@ fn run(requests: Receiver<Request>, replies: Sender<SolveReply>, notify: Notify,
             busy.store(0, Ordering::SeqCst);
             continue;
         }
-        let result = solve_project(&request.project, &request.clip);
-        // The video to track in, opened once (a video that cannot be opened leaves the
-        // in-betweens interpolated; the window reports the video's own errors).
-        let frames = match (&result, &request.video) {
-            (Ok(solution), Some(path)) if !solution.actors.is_empty() => {
+        let mut solution = match solve_project(&request.project, &request.clip) {
+            Ok(solution) => solution,
+            Err(error) => {
+                busy.store(0, Ordering::SeqCst);
+                if !send(SolveStage::Full, true, Err(error)) {
+                    return;
+                }
+                continue;
+            }
+        };
+        // The video to track in, opened once per path (one that cannot be opened is not
+        // tried again on every edit: the in-betweens stay interpolated, and the window
+        // reports the video's own errors).
+        let frames = match &request.video {
+            Some(path) if !solution.actors.is_empty() => {
                 if source.as_ref().is_none_or(|(open, _)| open != path) {
-                    source = GrayReadAhead::open(path, request.clip.fps)
-                        .ok()
-                        .map(|s| (path.clone(), s));
+                    source = Some((
+                        path.clone(),
+                        GrayReadAhead::open(path, request.clip.fps).ok(),
+                    ));
                     cache = TrackCache::default();
                 }
-                source.as_mut().map(|(_, s)| s)
+                source.as_mut().and_then(|(_, frames)| frames.as_mut())
             }
             _ => None,
         };
         let Some(frames) = frames else {
             busy.store(0, Ordering::SeqCst);
-            if !send(SolveStage::Full, true, result.map(Arc::new)) {
+            if !send(SolveStage::Full, true, Ok(Arc::new(solution))) {
                 return;
             }
-            continue;
-        };
-        let Ok(mut solution) = result else {
             continue;
         };
         if !send(SolveStage::Full, false, Ok(Arc::new(solution.clone()))) {

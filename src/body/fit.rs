@@ -24,8 +24,8 @@ use thiserror::Error;
 
 use super::joint::Joint;
 use super::limits::{
-    LIMIT_RESIDUALS, Side, arm_limit_residuals, head_limit_residual, leg_limit_residuals,
-    limit_residuals, trunk_limit_residuals,
+    LIMIT_RESIDUALS, Side, angle_deg, arm_limit_residuals, head_limit_residual,
+    leg_limit_residuals, limit_residuals, trunk_limit_residuals,
 };
 use super::skeleton::{ANKLE_HEIGHT_FRACTION, Bone, BoneLengths, Pose};
 use crate::geometry::PinholeCamera;
@@ -172,15 +172,15 @@ fn observation_residuals(
             let parent_depth = camera.point_in_camera(&joints[parent.index()]).z;
             let difference = p.z - parent_depth;
             let violation = match order {
-                DepthOrder::Nearer => difference + 0.02,
-                DepthOrder::Farther => 0.02 - difference,
+                DepthOrder::Nearer => difference + HINT_MARGIN_M,
+                DepthOrder::Farther => HINT_MARGIN_M - difference,
             };
-            out[2 * Joint::COUNT + i] = smooth_hinge(violation / 0.02);
+            out[2 * Joint::COUNT + i] = smooth_hinge(violation / HINT_MARGIN_M);
         }
     }
     // No joint below the floor (1 cm scale).
     for (i, joint) in joints.iter().enumerate() {
-        out[3 * Joint::COUNT + i] = smooth_hinge(-joint.z / 0.01);
+        out[3 * Joint::COUNT + i] = smooth_hinge(-joint.z / FLOOR_SCALE_M);
     }
     // The lower ankle at its standing height above the floor: a soft minimum, robust (Huber beyond 3σ) so
     // that a jump, which the shared bone lengths place, may leave the floor.
@@ -203,6 +203,10 @@ fn observation_residuals(
     out[4 * Joint::COUNT] = huber(soft_min / CONTACT_SIGMA);
 }
 
+/// A depth hint's margin (m): the joint at least this much nearer or farther than its parent.
+const HINT_MARGIN_M: f64 = 0.02;
+/// The scale of the below-the-floor penalty (m).
+const FLOOR_SCALE_M: f64 = 0.01;
 /// The soft minimum's temperature over the ankles' heights (m).
 const CONTACT_TEMPERATURE: f64 = 0.002;
 /// The contact residual's scale (m).
@@ -355,10 +359,10 @@ fn observation_block(
             let parent_depth = camera.point_in_camera(&joints[parent]).z;
             let difference = p.z - parent_depth;
             let (violation, sign) = match order {
-                DepthOrder::Nearer => (difference + 0.02, 1.0),
-                DepthOrder::Farther => (0.02 - difference, -1.0),
+                DepthOrder::Nearer => (difference + HINT_MARGIN_M, 1.0),
+                DepthOrder::Farther => (HINT_MARGIN_M - difference, -1.0),
             };
-            let slope = smooth_hinge_slope(violation / 0.02) * sign / 0.02;
+            let slope = smooth_hinge_slope(violation / HINT_MARGIN_M) * sign / HINT_MARGIN_M;
             if slope != 0.0 {
                 let r = 2 * Joint::COUNT + i;
                 for parameter in 0..k {
@@ -369,7 +373,7 @@ fn observation_block(
         }
     }
     for (i, joint) in joints.iter().enumerate() {
-        let slope = -smooth_hinge_slope(-joint.z / 0.01) / 0.01;
+        let slope = -smooth_hinge_slope(-joint.z / FLOOR_SCALE_M) / FLOOR_SCALE_M;
         if slope != 0.0 {
             let r = 3 * Joint::COUNT + i;
             for parameter in 0..k {
@@ -548,23 +552,25 @@ fn add_pose_only_blocks(problem: &mut LeastSquaresProblem<'_>, offset: usize) {
     }
     for side in [Side::Left, Side::Right] {
         let arm = side.arm();
+        // A limb block reads a rotation vector and three directions; it writes the limits,
+        // then the three gauges.
+        let three = |p: &[f64]| {
+            let read = [3, 6, 9].map(|at| direction_and_gauge(&p[at..at + 3]));
+            (read.map(|(d, _)| d), read.map(|(_, g)| g))
+        };
         problem.add_block(with_directions((6..9).collect(), &arm), 6, move |p, r| {
-            let (upper, g0) = direction_and_gauge(&p[3..6]);
-            let (fore, g1) = direction_and_gauge(&p[6..9]);
-            let (hand, g2) = direction_and_gauge(&p[9..12]);
+            let ([upper, fore, hand], gauges) = three(p);
             r[..3].copy_from_slice(&arm_limit_residuals(
                 &rotation(&p[0..3]),
                 &upper,
                 &fore,
                 &hand,
             ));
-            r[3..].copy_from_slice(&[g0, g1, g2]);
+            r[3..].copy_from_slice(&gauges);
         });
         let leg = side.leg();
         problem.add_block(with_directions((3..6).collect(), &leg), 8, move |p, r| {
-            let (thigh, g0) = direction_and_gauge(&p[3..6]);
-            let (shank, g1) = direction_and_gauge(&p[6..9]);
-            let (foot, g2) = direction_and_gauge(&p[9..12]);
+            let ([thigh, shank, foot], gauges) = three(p);
             r[..5].copy_from_slice(&leg_limit_residuals(
                 side,
                 &rotation(&p[0..3]),
@@ -572,20 +578,14 @@ fn add_pose_only_blocks(problem: &mut LeastSquaresProblem<'_>, offset: usize) {
                 &shank,
                 &foot,
             ));
-            r[5..].copy_from_slice(&[g0, g1, g2]);
+            r[5..].copy_from_slice(&gauges);
         });
     }
 }
 
 /// The angle between a clavicle's direction in the chest frame and its rest direction.
 fn clavicle_angle_deg(chest: &Rotation3<f64>, clavicle: &Vector3<f64>, bone: Bone) -> f64 {
-    let in_chest = chest.inverse() * clavicle;
-    let rest = bone.rest_direction();
-    in_chest
-        .cross(&rest)
-        .norm()
-        .atan2(in_chest.dot(&rest))
-        .to_degrees()
+    angle_deg(&(chest.inverse() * clavicle), &bone.rest_direction())
 }
 
 /// Adds one key-frame's residual blocks; its pose parameters start at `offset`, the globals

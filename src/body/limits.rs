@@ -26,7 +26,8 @@ fn outside(value_deg: f64, low: f64, high: f64) -> f64 {
         + super::fit::smooth_hinge((value_deg - high) / 10.0)
 }
 
-fn angle_deg(a: &Vector3<f64>, b: &Vector3<f64>) -> f64 {
+/// The angle between two directions (degrees).
+pub(crate) fn angle_deg(a: &Vector3<f64>, b: &Vector3<f64>) -> f64 {
     a.cross(b).norm().atan2(a.dot(b)).to_degrees()
 }
 

@@ -1,8 +1,8 @@
 //! A small Levenberg–Marquardt solver for problems made of residual blocks (in the manner of
 //! Ceres): each block reads a few parameters and writes a few residuals, its Jacobian is taken
-//! by central differences (or given by the block, when it knows it), and the normal equations `(JᵀJ + λ·D) δ = −Jᵀr` are accumulated
-//! block by block (Marquardt 1963, with Nielsen's damping update). Used by the camera
-//! calibration and, later, the body fit.
+//! by central differences (or given by the block, when it knows it), and the normal equations
+//! `(JᵀJ + λ·D) δ = −Jᵀr` are accumulated block by block (Marquardt 1963, with Nielsen's
+//! damping update). Used by the camera calibration and the body fit.
 
 use nalgebra::{DMatrix, DVector};
 

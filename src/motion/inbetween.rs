@@ -380,12 +380,19 @@ pub fn track_inbetweens(
             &end_anchors,
         );
         cache.used.insert(key.clone());
-        let tracks = match cache.spans.get(&key) {
-            Some(tracks) => {
+        // Each joint's predicted path in the image over the span.
+        let predicted: [Vec<Point2<f64>>; Joint::COUNT] = std::array::from_fn(|i| {
+            projected
+                .iter()
+                .map(|p| p[i].unwrap_or(Point2::new(f64::NAN, f64::NAN)))
+                .collect()
+        });
+        let tracks: &SpanTracks = match cache.spans.entry(key) {
+            std::collections::hash_map::Entry::Occupied(kept) => {
                 stats.spans_from_cache += 1;
-                tracks.clone()
+                kept.into_mut()
             }
-            None => {
+            std::collections::hash_map::Entry::Vacant(slot) => {
                 let mut pyramids = Vec::with_capacity(length + 1);
                 for t in k0..=k1 {
                     let gray = match last_gray.take() {
@@ -431,15 +438,11 @@ pub fn track_inbetweens(
                 }
                 let refs: Vec<&Pyramid> = pyramids.iter().collect();
                 let reversed: Vec<&Pyramid> = refs.iter().rev().copied().collect();
-                let tracks: SpanTracks = Joint::ALL.map(|joint| {
-                    let i = joint.index();
-                    let predicted: Vec<Point2<f64>> = projected
-                        .iter()
-                        .map(|p| p[i].unwrap_or(Point2::new(f64::NAN, f64::NAN)))
-                        .collect();
+                let tracks: SpanTracks = std::array::from_fn(|i| {
+                    let predicted = &predicted[i];
                     let forward = match start_anchors[i] {
                         Some(a) if a.trackable => {
-                            track_chain(&refs, &a.point_in_image, &predicted, &tracker)
+                            track_chain(&refs, &a.point_in_image, predicted, &tracker)
                         }
                         _ => vec![None; length],
                     };
@@ -460,17 +463,13 @@ pub fn track_inbetweens(
                     };
                     (forward, backward)
                 });
-                cache.spans.insert(key, tracks.clone());
-                tracks
+                slot.insert(tracks)
             }
         };
         let mut targets: Vec<FrameTargets> = vec![[None; Joint::COUNT]; length + 1];
         for joint in Joint::ALL {
             let i = joint.index();
-            let predicted: Vec<Point2<f64>> = projected
-                .iter()
-                .map(|p| p[i].unwrap_or(Point2::new(f64::NAN, f64::NAN)))
-                .collect();
+            let predicted = &predicted[i];
             let (forward, backward) = &tracks[i];
             for step in first_step..=last_step {
                 let from_start = if start_key {

@@ -137,6 +137,21 @@ impl Level {
         Some(out)
     }
 
+    /// The bilinear samples at `(x + dx, y + dy)` for dx, dy in −radius..=radius, row by row:
+    /// [`Level::grid`] where it applies, else one by one, clamped at the border.
+    fn patch(&self, x: f64, y: f64, radius: i32) -> Vec<f32> {
+        self.grid(x, y, radius).unwrap_or_else(|| {
+            let side = (2 * radius + 1) as usize;
+            let mut samples = Vec::with_capacity(side * side);
+            for dy in -radius..=radius {
+                for dx in -radius..=radius {
+                    samples.push(self.sample(x + f64::from(dx), y + f64::from(dy)));
+                }
+            }
+            samples
+        })
+    }
+
     /// The next level: a [1 2 1]/4 blur in each direction, then every second pixel.
     fn halved(&self) -> Level {
         let (width, height, values) =
@@ -430,32 +445,17 @@ fn lucas_kanade_level(
     let (px, py) = (p.x - from.origin_x, p.y - from.origin_y);
     let mut template = Vec::with_capacity(n);
     let mut gradients = Vec::with_capacity(n);
-    match from.grid(px, py, r + 1) {
-        // The patch and a border of one pixel for the central differences.
-        Some(grid) => {
-            let side = (2 * r + 3) as usize;
-            for y in 1..side - 1 {
-                for x in 1..side - 1 {
-                    let at = |x: usize, y: usize| grid[y * side + x];
-                    template.push(at(x, y));
-                    gradients.push((
-                        0.5 * (at(x + 1, y) - at(x - 1, y)),
-                        0.5 * (at(x, y + 1) - at(x, y - 1)),
-                    ));
-                }
-            }
-        }
-        None => {
-            for dy in -r..=r {
-                for dx in -r..=r {
-                    let (x, y) = (px + f64::from(dx), py + f64::from(dy));
-                    template.push(from.sample(x, y));
-                    gradients.push((
-                        0.5 * (from.sample(x + 1.0, y) - from.sample(x - 1.0, y)),
-                        0.5 * (from.sample(x, y + 1.0) - from.sample(x, y - 1.0)),
-                    ));
-                }
-            }
+    // The patch and a border of one pixel for the central differences.
+    let grid = from.patch(px, py, r + 1);
+    let side = (2 * r + 3) as usize;
+    let at = |x: usize, y: usize| grid[y * side + x];
+    for y in 1..side - 1 {
+        for x in 1..side - 1 {
+            template.push(at(x, y));
+            gradients.push((
+                0.5 * (at(x + 1, y) - at(x - 1, y)),
+                0.5 * (at(x, y + 1) - at(x, y - 1)),
+            ));
         }
     }
     let mut g = Matrix2::<f64>::zeros();
@@ -477,15 +477,7 @@ fn lucas_kanade_level(
     let mut q = q;
     for _ in 0..settings.max_iterations {
         let (qx, qy) = (q.x - to.origin_x, q.y - to.origin_y);
-        let target = to.grid(qx, qy, r).unwrap_or_else(|| {
-            let mut samples = Vec::with_capacity(n);
-            for dy in -r..=r {
-                for dx in -r..=r {
-                    samples.push(to.sample(qx + f64::from(dx), qy + f64::from(dy)));
-                }
-            }
-            samples
-        });
+        let target = to.patch(qx, qy, r);
         let mut b = Vector2::zeros();
         for ((t, sample), (ix, iy)) in template.iter().zip(&target).zip(&gradients) {
             let diff = f64::from(t - sample);
@@ -533,20 +525,11 @@ pub fn patch_correlation(
         (q.x - 0.5) / scale - lb.origin_x,
         (q.y - 0.5) / scale - lb.origin_y,
     );
-    let patch = |level: &Level, x: f64, y: f64| {
-        level.grid(x, y, radius).unwrap_or_else(|| {
-            let mut samples = Vec::new();
-            for dy in -radius..=radius {
-                for dx in -radius..=radius {
-                    samples.push(level.sample(x + f64::from(dx), y + f64::from(dy)));
-                }
-            }
-            samples
-        })
-    };
-    let values: Vec<(f64, f64)> = patch(la, ax, ay)
+
+    let values: Vec<(f64, f64)> = la
+        .patch(ax, ay, radius)
         .into_iter()
-        .zip(patch(lb, bx, by))
+        .zip(lb.patch(bx, by, radius))
         .map(|(a, b)| (f64::from(a), f64::from(b)))
         .collect();
     let n = values.len() as f64;

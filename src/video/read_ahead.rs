@@ -48,12 +48,12 @@ impl GrayReadAhead {
         let (restart_tx, restart_rx) = mpsc::channel::<(u64, u64)>();
         let (decoded_tx, decoded_rx) = mpsc::sync_channel::<Decoded>(READ_AHEAD_FRAMES);
         let (opened_tx, opened_rx) = mpsc::channel::<Result<VideoInfo, VideoError>>();
-        let thread_path = path.to_path_buf();
         let path = path.to_path_buf();
+        let thread_path = path.clone();
         let thread = std::thread::Builder::new()
             .name("tracking frames".into())
             .spawn(move || {
-                let source = match FrameSource::open(&path, folder_fps) {
+                let source = match FrameSource::open(&thread_path, folder_fps) {
                     Ok(source) => {
                         let _ = opened_tx.send(Ok(source.info().clone()));
                         source
@@ -66,7 +66,7 @@ impl GrayReadAhead {
                 decode_runs(source, &restart_rx, &decoded_tx);
             })
             .map_err(|e| VideoError::Open {
-                path: thread_path.clone(),
+                path: path.clone(),
                 message: format!("cannot start the decoding thread: {e}"),
             })?;
         let info = match opened_rx.recv() {
@@ -82,7 +82,7 @@ impl GrayReadAhead {
         };
         Ok(GrayReadAhead {
             info,
-            path: thread_path,
+            path,
             restart: Some(restart_tx),
             decoded: decoded_rx,
             thread: Some(thread),
@@ -97,7 +97,8 @@ impl GrayReadAhead {
 }
 
 /// The thread's loop: each run decodes from its first frame on, until the end of the clip
-/// or a newer run.
+/// or a newer run (runs start inside the clip: [`GrayReadAhead::gray_frame`] answers the
+/// frames past its end itself).
 fn decode_runs(
     mut source: FrameSource,
     restart: &Receiver<(u64, u64)>,
@@ -109,7 +110,7 @@ fn decode_runs(
         let (number, first) = run;
         let mut index = first;
         let mut newer = None;
-        while index < frame_count.max(first + 1) {
+        while index < frame_count {
             match restart.try_recv() {
                 Ok(next) => {
                     newer = Some(next);
@@ -118,8 +119,8 @@ fn decode_runs(
                 Err(TryRecvError::Disconnected) => return,
                 Err(TryRecvError::Empty) => {}
             }
+            // A frame that does not decode is an error for that frame; the run goes on.
             let frame = source.gray_frame(index).map_err(|e| e.to_string());
-            let failed = frame.is_err();
             if decoded
                 .send(Decoded {
                     run: number,
@@ -129,9 +130,6 @@ fn decode_runs(
                 .is_err()
             {
                 return;
-            }
-            if failed && index >= frame_count {
-                break;
             }
             index += 1;
         }
@@ -158,17 +156,14 @@ impl GrayFrames for GrayReadAhead {
         }
         if self.next != Some(index) {
             self.run += 1;
-            let Some(restart) = &self.restart else {
-                return Err("the decoding thread stopped".into());
-            };
-            restart
-                .send((self.run, index))
-                .map_err(|_| "the decoding thread stopped".to_string())?;
+            let stopped = || VideoError::Stopped.to_string();
+            let restart = self.restart.as_ref().ok_or_else(stopped)?;
+            restart.send((self.run, index)).map_err(|_| stopped())?;
         }
         loop {
             let Ok(decoded) = self.decoded.recv() else {
                 self.next = None;
-                return Err("the decoding thread stopped".into());
+                return Err(VideoError::Stopped.to_string());
             };
             // Frames of an older run, decoded before it heard of this one.
             if decoded.run != self.run || decoded.index < index {
