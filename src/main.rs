@@ -18,6 +18,7 @@ use mocap_annotator::motion::{InbetweenSettings, Solution, solve_project, solve_
 use mocap_annotator::project::load_project;
 use mocap_annotator::project::{ClipInfo, Project};
 use mocap_annotator::video::GrayReadAhead;
+use mocap_annotator::video::probe::{clip_of_project, source_options};
 
 #[derive(Parser, Debug)]
 #[command(
@@ -155,7 +156,12 @@ fn open_window(file: Option<&Path>) -> Result<()> {
 
 fn solve(args: &SolveArgs) -> Result<()> {
     let project = load_project(&args.project)?;
-    let clip = project.clip()?;
+    let probed = clip_of_project(&project, &args.project)
+        .with_context(|| format!("{}", args.project.display()))?;
+    for warning in &probed.warnings {
+        eprintln!("mocap-annotator: warning: {warning}");
+    }
+    let clip = probed.clip;
     let solution = solve_with_video(&project, &args.project, &clip, args.no_tracking)
         .with_context(|| format!("{}", args.project.display()))?;
     let needs_actors = args.joints.is_some()
@@ -266,7 +272,7 @@ fn solve_with_video(
     let Some(video) = video else {
         return Ok(solve_project(project, clip)?);
     };
-    let mut frames = match GrayReadAhead::open(&video, clip.fps) {
+    let mut frames = match GrayReadAhead::open(&video, source_options(project, clip.fps)) {
         Ok(frames) => frames,
         Err(error) => {
             eprintln!(

@@ -1272,3 +1272,78 @@ fn a_missing_or_corrupt_video_warns_and_interpolates() {
         assert_eq!(counts.get("interpolated"), Some(&(90 * 19)), "{counts:?}");
     }
 }
+
+/// With a video, the clip's size, rate and length are read from it (spec: `video.path`): a
+/// project that leaves them out solves, and one that writes a wrong value is told so.
+#[test]
+fn the_clip_is_read_from_the_video_and_a_wrong_value_reported() {
+    let scratch = tempfile::TempDir::new().unwrap();
+    let mut project: Value = serde_json::from_slice(&fs::read(demo_project()).unwrap()).unwrap();
+    let video = Path::new(demo_project()).with_file_name("cam01.mp4");
+    project["video"] = json!({ "path": video });
+    let path = scratch.path().join("project.mocap.json");
+    fs::write(&path, serde_json::to_vec_pretty(&project).unwrap()).unwrap();
+    let (ok, stderr, rows) = solve_with_origins(&path, &["--no-tracking"]);
+    assert!(ok, "{stderr}");
+    assert!(!stderr.contains("warning"), "{stderr}");
+    assert_eq!(rows.len(), 1 + 100 * 19);
+    project["video"]["frame_count"] = json!(99);
+    fs::write(&path, serde_json::to_vec_pretty(&project).unwrap()).unwrap();
+    let (ok, stderr, rows) = solve_with_origins(&path, &["--no-tracking"]);
+    assert!(ok, "{stderr}");
+    assert!(
+        stderr.contains("video.frame_count is 99 in the project but 100 in the video"),
+        "{stderr}"
+    );
+    assert_eq!(rows.len(), 1 + 100 * 19, "the video's length is used");
+}
+
+/// `video.field_rate`: an interlaced clip of 24 frames is worked as 48 fields, so a key-frame
+/// may sit on field 47 and the cameras JSON has 48 entries.
+#[test]
+fn an_interlaced_clip_at_field_rate_has_twice_the_frames() {
+    let media = tempfile::TempDir::new().unwrap();
+    let clip = media.path().join("576i.mpg");
+    let status = Command::new("ffmpeg")
+        .args([
+            "-v",
+            "error",
+            "-f",
+            "lavfi",
+            "-i",
+            "testsrc2=size=720x576:rate=50",
+        ])
+        .args([
+            "-frames:v",
+            "24",
+            "-vf",
+            "interlace=scan=tff",
+            "-flags",
+            "+ilme+ildct",
+        ])
+        .args(["-top", "1", "-c:v", "mpeg2video", "-b:v", "8M"])
+        .arg(&clip)
+        .status()
+        .unwrap();
+    assert!(status.success());
+    let corners = corners_seen_by(&truth(Motion::Static, 0));
+    let mut document = project_with_keyframes(
+        Motion::Static,
+        vec![keyframe(0, &corners), keyframe(47, &corners)],
+    );
+    document["video"] = json!({ "path": clip, "field_rate": true });
+    document["camera"]["principal_point"] = json!([principal_point().x, principal_point().y]);
+    let outcome = run_solve(&to_text(&document));
+    let cameras = assert_solves(&outcome);
+    assert_eq!(
+        array(&cameras, "frames").len(),
+        48,
+        "{}",
+        outcome.describe()
+    );
+    // Without field rate, field 47 is past the end of the 24-frame clip.
+    document["video"]["field_rate"] = json!(false);
+    let outcome = run_solve(&to_text(&document));
+    assert!(!outcome.output.status.success(), "{}", outcome.describe());
+    assert!(outcome.stderr().contains("47"), "{}", outcome.describe());
+}

@@ -9,7 +9,7 @@ use std::path::Path;
 use mocap_annotator::motion::incremental::refit_edited_keyframe;
 use mocap_annotator::motion::{InbetweenSettings, JointOrigin, solve_project_tracked};
 use mocap_annotator::project::{ClipInfo, Project, load_project};
-use mocap_annotator::video::FrameSource;
+use mocap_annotator::video::{FrameSource, SourceOptions};
 
 /// The demo project, its clip and its video.
 fn demo() -> (Project, ClipInfo, FrameSource) {
@@ -19,7 +19,11 @@ fn demo() -> (Project, ClipInfo, FrameSource) {
     ));
     let project = load_project(path).unwrap();
     let clip = project.clip().unwrap();
-    let frames = FrameSource::open(&path.with_file_name("cam01.mp4"), clip.fps).unwrap();
+    let frames = FrameSource::open(
+        &path.with_file_name("cam01.mp4"),
+        SourceOptions::frame_rate(clip.fps),
+    )
+    .unwrap();
     (project, clip, frames)
 }
 

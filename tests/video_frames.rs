@@ -211,6 +211,67 @@ fn interlaced_video_is_deinterlaced_as_ffmpeg_s_bwdif_does() {
     assert!(!progressive.info().interlaced);
 }
 
+/// At field rate (`video.field_rate`) every field of an interlaced clip is an image of its own:
+/// twice the frames and the rate, field N the image `ffmpeg -vf bwdif=mode=send_field` gives
+/// as its frame N, read in order and after seeks; progressive video is unaffected.
+#[test]
+fn interlaced_video_at_field_rate_gives_every_field_as_ffmpeg_does() {
+    let dir = tempfile::tempdir().unwrap();
+    for container in ["mpg", "avi"] {
+        let clip = dir.path().join(format!("576i.{container}"));
+        make_clip(
+            &clip,
+            "testsrc2=size=720x576:rate=50",
+            24,
+            &[
+                "-vf",
+                "interlace=scan=tff",
+                "-flags",
+                "+ilme+ildct",
+                "-top",
+                "1",
+                "-c:v",
+                "mpeg2video",
+                "-b:v",
+                "8M",
+                "-g",
+                "12",
+            ],
+        );
+        let mut decoder = VideoDecoder::open_with(&clip, true).unwrap();
+        let info = decoder.info().clone();
+        assert!(info.interlaced && info.field_rate, "{container}");
+        assert_eq!(info.frame_count, 48, "{container}");
+        assert!((info.fps - 50.0).abs() < 1e-9, "{container}: {}", info.fps);
+        let send_field = "bwdif=mode=send_field:parity=auto:deint=all,";
+        let mut previous: Option<Vec<u8>> = None;
+        for n in [0, 1, 2, 3, 25, 26, 47, 11, 4, 46] {
+            let ours = decoder.frame(n, &mut |_, _| {}).unwrap();
+            let theirs = ffmpeg_filtered_frame(&clip, n, send_field);
+            let d = mean_difference(&ours.pixels, &theirs);
+            assert!(
+                d < 1.5,
+                "{container} field {n}: differs from ffmpeg's bwdif send_field by {d:.2}"
+            );
+            if let Some(previous) = previous.take() {
+                let other = mean_difference(&previous, &theirs);
+                assert!(other > d, "{container} field {n}: the test cannot tell");
+            }
+            previous = Some(ours.pixels.clone());
+        }
+    }
+    let progressive = VideoDecoder::open_with(
+        Path::new(concat!(
+            env!("CARGO_MANIFEST_DIR"),
+            "/assets/demo/cam01.mp4"
+        )),
+        true,
+    )
+    .unwrap();
+    assert!(!progressive.info().field_rate);
+    assert_eq!(progressive.info().frame_count, 100);
+}
+
 /// Other containers and codecs FFmpeg reads, made from a moving test pattern: every frame read
 /// in order and after seeks is the image `ffmpeg -vf select` gives, and the count is exact.
 #[test]

@@ -352,3 +352,84 @@ fn the_window_exports_the_overlay_video_without_waiting_for_it() {
         .unwrap();
     assert_eq!(String::from_utf8_lossy(&probe.stdout).trim(), "100");
 }
+
+/// An interlaced video offers field rate: turned on, the clip has twice the frames and the
+/// key-frames move to their first fields; undo turns it off again; back to frame rate is
+/// refused while both fields of a frame are key-frames.
+#[test]
+fn field_rate_doubles_the_clip_and_moves_the_keyframes() {
+    use mocap_annotator::project::Keyframe;
+    let dir = tempfile::tempdir().unwrap();
+    let clip = dir.path().join("576i.mpg");
+    let status = std::process::Command::new("ffmpeg")
+        .args([
+            "-v",
+            "error",
+            "-f",
+            "lavfi",
+            "-i",
+            "testsrc2=size=720x576:rate=50",
+        ])
+        .args([
+            "-frames:v",
+            "24",
+            "-vf",
+            "interlace=scan=tff",
+            "-flags",
+            "+ilme+ildct",
+        ])
+        .args(["-top", "1", "-c:v", "mpeg2video", "-b:v", "8M"])
+        .arg(&clip)
+        .status()
+        .unwrap();
+    assert!(status.success());
+    let mut harness = Harness::builder()
+        .with_size([1400.0, 860.0])
+        .with_max_steps(60)
+        .wgpu()
+        .build_eframe(|cc| AnnotatorApp::new(cc, Some(&clip)));
+    let wait_for_frames = |harness: &mut Harness<'_, AnnotatorApp>, frames: u64| {
+        let deadline = std::time::Instant::now() + Duration::from_secs(30);
+        while harness.state().clip().map(|c| c.frame_count) != Some(frames) {
+            assert!(
+                std::time::Instant::now() < deadline,
+                "the clip never had {frames} frames: {:?}",
+                harness.state().clip()
+            );
+            harness.step();
+            std::thread::sleep(Duration::from_millis(20));
+        }
+    };
+    wait_for_frames(&mut harness, 24);
+    let keyframes = |harness: &Harness<'_, AnnotatorApp>| -> Vec<u64> {
+        let doc = harness.state().document().unwrap();
+        doc.project.keyframes.iter().map(|k| k.frame).collect()
+    };
+    harness
+        .state_mut()
+        .apply_edit(EditScope::Everything, false, |p| {
+            p.keyframes.push(Keyframe::new(5));
+        });
+    harness.state_mut().set_field_rate(true);
+    assert_eq!(keyframes(&harness), [10]);
+    wait_for_frames(&mut harness, 48);
+    let fps = harness.state().clip().unwrap().fps;
+    assert!((fps - 50.0).abs() < 1e-6, "{fps}");
+    assert!(harness.state().document().unwrap().project.field_rate());
+    harness.state_mut().undo();
+    assert_eq!(keyframes(&harness), [5]);
+    wait_for_frames(&mut harness, 24);
+    harness.state_mut().set_field_rate(true);
+    harness
+        .state_mut()
+        .apply_edit(EditScope::Everything, false, |p| {
+            p.keyframes.push(Keyframe::new(11));
+        });
+    harness.state_mut().set_field_rate(false);
+    assert_eq!(keyframes(&harness), [10, 11], "refused");
+    assert!(
+        harness.state().status().contains("Both fields of frame 5"),
+        "{}",
+        harness.state().status()
+    );
+}

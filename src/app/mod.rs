@@ -15,6 +15,7 @@ pub mod solver;
 pub mod tools;
 pub mod view3d;
 
+use std::collections::BTreeSet;
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
 use std::time::{Duration, Instant};
@@ -35,7 +36,8 @@ use crate::project::{Actor, ClipInfo, Project, Reference, save_project};
 use crate::render::overlay::{OverlayStyle, actor_color, overlay_primitives};
 use crate::render::{Primitive, ViewRenderer, ViewScene, ViewTransform};
 use crate::video::cache::DEFAULT_CACHE_BYTES;
-use crate::video::{FrameReply, RgbaFrame, VideoInfo, VideoService};
+use crate::video::probe::source_options;
+use crate::video::{FrameReply, RgbaFrame, SourceOptions, VideoInfo, VideoService};
 
 use document::{Document, EditScope, recoverable_autosave};
 use solver::{BackgroundSolver, SolveStage};
@@ -64,6 +66,8 @@ pub enum Tool {
 #[derive(Debug)]
 struct VideoState {
     path: PathBuf,
+    /// Opened at field rate (the project's `video.field_rate` when it was opened).
+    field_rate: bool,
     service: VideoService,
     info: Option<VideoInfo>,
     error: Option<String>,
@@ -410,6 +414,11 @@ impl AnnotatorApp {
         self.frame
     }
 
+    /// The clip's size, rate and length, once known (from the project or its video).
+    pub fn clip(&self) -> Option<ClipInfo> {
+        self.clip
+    }
+
     pub fn set_frame(&mut self, frame: u64) {
         let last = self.clip.map_or(0, |c| c.frame_count.saturating_sub(1));
         self.frame = frame.min(last);
@@ -517,14 +526,19 @@ impl AnnotatorApp {
     fn start_video(&mut self, path: &Path) {
         let ctx = self.egui_ctx.clone();
         let fps = self.clip.map_or(25.0, |c| c.fps);
+        let options = match &self.doc {
+            Some(doc) => source_options(&doc.project, fps),
+            None => SourceOptions::frame_rate(fps),
+        };
         let service = VideoService::spawn(
             path,
-            fps,
+            options,
             DEFAULT_CACHE_BYTES,
             Box::new(move || ctx.request_repaint()),
         );
         self.video = Some(VideoState {
             path: path.to_path_buf(),
+            field_rate: options.field_rate,
             service,
             info: None,
             error: None,
@@ -569,6 +583,56 @@ impl AnnotatorApp {
                 self.autosave_now();
             }
         }
+    }
+
+    /// Works the interlaced video at field rate or at frame rate: the key-frames move with
+    /// their images (frame n is field 2n); back to frame rate, a key-frame on a second field
+    /// goes to its frame, refused when both fields of one frame are key-frames.
+    pub fn set_field_rate(&mut self, field_rate: bool) {
+        let Some(doc) = &self.doc else { return };
+        if !field_rate {
+            let mut frames = BTreeSet::new();
+            if let Some(clash) = doc
+                .project
+                .keyframes
+                .iter()
+                .find(|k| !frames.insert(k.frame / 2))
+            {
+                self.status = format!(
+                    "Both fields of frame {} are key-frames (fields {} and {}): remove one to \
+                     go back to frame rate.",
+                    clash.frame / 2,
+                    clash.frame / 2 * 2,
+                    clash.frame / 2 * 2 + 1
+                );
+                return;
+            }
+        }
+        self.apply_edit(EditScope::Everything, false, |p| {
+            if let Some(video) = p.video.as_mut() {
+                video.field_rate = field_rate;
+                // The clip's rate and length are read again from the video.
+                video.fps = None;
+                video.frame_count = None;
+            }
+            for keyframe in &mut p.keyframes {
+                keyframe.frame = if field_rate {
+                    keyframe.frame * 2
+                } else {
+                    keyframe.frame / 2
+                };
+            }
+        });
+        self.frame = if field_rate {
+            self.frame * 2
+        } else {
+            self.frame / 2
+        };
+        self.status = if field_rate {
+            "Field rate: every field is a frame.".into()
+        } else {
+            "Frame rate.".into()
+        };
     }
 
     pub fn undo(&mut self) {
@@ -1095,6 +1159,16 @@ impl AnnotatorApp {
     // ---------------------------------------------------------------------------------
 
     fn poll_video(&mut self) {
+        // The project's field rate changed (an edit, undo or redo): the video is opened
+        // again, and its clip (twice or half the frames) replaces the old one.
+        let field_rate = self.doc.as_ref().is_some_and(|d| d.project.field_rate());
+        if let Some(video) = &self.video
+            && video.field_rate != field_rate
+        {
+            let path = video.path.clone();
+            self.clip = None;
+            self.start_video(&path);
+        }
         let Some(video) = self.video.as_mut() else {
             return;
         };
@@ -1490,6 +1564,22 @@ impl AnnotatorApp {
         });
         if chosen != motion {
             self.apply_edit(EditScope::Cameras, false, |p| p.camera.motion = chosen);
+        }
+        let interlaced = self
+            .video
+            .as_ref()
+            .and_then(|v| v.info.as_ref())
+            .is_some_and(|info| info.interlaced);
+        if interlaced {
+            let mut field_rate = project.field_rate();
+            ui.checkbox(&mut field_rate, "Field rate (each field a frame)")
+                .on_hover_text(
+                    "Interlaced video: work at twice the frame rate, every field an image of \
+                     its own (finer timing for fast motion). Key-frames keep their images.",
+                );
+            if field_rate != project.field_rate() {
+                self.set_field_rate(field_rate);
+            }
         }
         egui::ComboBox::from_label("floor reference")
             .selected_text(

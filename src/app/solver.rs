@@ -20,7 +20,8 @@ use crate::motion::{
     InbetweenSettings, Solution, SolveError, TrackCache, solve_project, track_solution,
 };
 use crate::project::{ClipInfo, Project};
-use crate::video::GrayReadAhead;
+use crate::video::probe::source_options;
+use crate::video::{GrayReadAhead, SourceOptions};
 
 use super::document::EditScope;
 
@@ -217,7 +218,7 @@ fn run(requests: Receiver<Request>, replies: Sender<SolveReply>, notify: Notify,
         tracking,
     } = shared;
     // The video stays open from one request to the next (None: it could not be opened).
-    let mut source: Option<(PathBuf, Option<GrayReadAhead>)> = None;
+    let mut source: Option<(PathBuf, SourceOptions, Option<GrayReadAhead>)> = None;
     // The 2D tracks of the spans tracked so far in that video.
     let mut cache = TrackCache::default();
     while let Ok(mut request) = requests.recv() {
@@ -275,14 +276,19 @@ fn run(requests: Receiver<Request>, replies: Sender<SolveReply>, notify: Notify,
         // reports the video's own errors).
         let frames = match &request.video {
             Some(path) if !solution.actors.is_empty() => {
-                if source.as_ref().is_none_or(|(open, _)| open != path) {
+                let options = source_options(&request.project, request.clip.fps);
+                if source
+                    .as_ref()
+                    .is_none_or(|(open, opened_with, _)| open != path || *opened_with != options)
+                {
                     source = Some((
                         path.clone(),
-                        GrayReadAhead::open(path, request.clip.fps).ok(),
+                        options,
+                        GrayReadAhead::open(path, options).ok(),
                     ));
                     cache = TrackCache::default();
                 }
-                source.as_mut().and_then(|(_, frames)| frames.as_mut())
+                source.as_mut().and_then(|(_, _, frames)| frames.as_mut())
             }
             _ => None,
         };

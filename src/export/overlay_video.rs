@@ -52,7 +52,7 @@ pub fn write_overlay_video(
     progress: &mut dyn FnMut(u64, u64),
 ) -> Result<(), OverlayVideoError> {
     let mut decoder = match project_video_path(project, project_path) {
-        Some(video) => Some(VideoDecoder::open(&video)?),
+        Some(video) => Some(VideoDecoder::open_with(&video, project.field_rate())?),
         None => None,
     };
     let mut renderer = OffscreenRenderer::new()?;

@@ -198,9 +198,9 @@ fn describe_invalid(
 fn describe_clip_unknown(field: &str, video_path: Option<&str>) -> String {
     match video_path {
         Some(video) => format!(
-            "{field}: not given in the project, and reading it from the video {} is not \
-             available yet (this version cannot probe videos): write width, height, fps and \
-             frame_count in the project's \"video\" section",
+            "{field}: not given in the project, and the video {} was not read: open it \
+             (the window and `solve` read the clip's size, rate and length from it) or write \
+             width, height, fps and frame_count in the project's \"video\" section",
             one_line(&format!("{video:?}"))
         ),
         None => format!(

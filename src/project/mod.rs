@@ -37,5 +37,5 @@ pub use types::{
 pub use validate::{
     HUMAN_HEIGHT_RANGE_M, MAX_FLOOR_EXTENT_M, MAX_FOCAL_PX, MAX_FPS, MAX_IMAGE_SIDE_PX,
     MAX_IMAGE_SIZES_OUTSIDE, MIN_CORNER_OFF_LINE_FRACTION, MIN_CORNER_OFF_LINE_PX,
-    MIN_CORNER_SEPARATION_PX, validate_project,
+    MIN_CORNER_SEPARATION_PX, check_keyframes_in_clip, validate_project,
 };

@@ -80,6 +80,12 @@ pub struct VideoInfo {
     /// Number of frames of the clip.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub frame_count: Option<u64>,
+    /// Optional (an addition to version 1): an interlaced video is worked at field rate,
+    /// every field an image of its own (twice the temporal resolution for fast motion);
+    /// frame indices, `fps` and `frame_count` then count fields. No effect on progressive
+    /// video.
+    #[serde(default, skip_serializing_if = "is_false")]
+    pub field_rate: bool,
     /// Fields this version does not know.
     #[serde(flatten)]
     pub extra: ExtraFields,
@@ -254,6 +260,7 @@ impl Project {
                 height: Some(height),
                 fps: Some(fps),
                 frame_count: Some(frame_count),
+                field_rate: false,
                 extra: ExtraFields::new(),
             }),
             camera: CameraSettings::default(),
@@ -286,12 +293,17 @@ impl Project {
         self.video.as_ref().and_then(|video| video.path.as_deref())
     }
 
-    /// The clip's size, rate and length.
+    /// Whether an interlaced video is worked at field rate (`video.field_rate`).
+    pub fn field_rate(&self) -> bool {
+        self.video.as_ref().is_some_and(|video| video.field_rate)
+    }
+
+    /// The clip's size, rate and length as the project writes them.
     ///
     /// Without a video file they come from the project (loading checks they are there). With
-    /// a video file, the values written in the project are used; a missing one would have to
-    /// be read from the video, which this version cannot do yet: the error says which one is
-    /// missing (the place where probing will go is `probe_video` in this module).
+    /// a video file this reads no video: [`crate::video::probe::clip_of_project`] reads them
+    /// from the video and reports the written ones that disagree; here a missing one is an
+    /// error that names it.
     pub fn clip(&self) -> Result<ClipInfo, ProjectError> {
         let no_video = VideoInfo::default();
         let video = self.video.as_ref().unwrap_or(&no_video);
@@ -306,13 +318,10 @@ impl Project {
             });
         }
         let missing = video_fields_missing(video);
-        match &video.path {
-            Some(video_path) => probe_video(video_path, &missing),
-            None => Err(ProjectError::ClipUnknown {
-                field: missing.first().copied().unwrap_or("video"),
-                video_path: None,
-            }),
-        }
+        Err(ProjectError::ClipUnknown {
+            field: missing.first().copied().unwrap_or("video"),
+            video_path: video.path.clone(),
+        })
     }
 
     /// The principal point in pixels: the one the project gives, else the image centre.
@@ -339,20 +348,6 @@ pub(super) fn video_fields_missing(video: &VideoInfo) -> Vec<&'static str> {
         missing.push("video.frame_count");
     }
     missing
-}
-
-/// VIDEO PROBING — the one place where the clip's dimensions would be read from the video.
-///
-/// Reading videos (FFmpeg) is not available yet, so a project with a video file must write
-/// `width`, `height`, `fps` and `frame_count` itself, and this reports which one is missing.
-/// When probing lands, this function opens `video_path` (relative to the project's folder),
-/// fills in the missing values, and [`Project::clip`] should also probe when every value is
-/// given, to report a written value that disagrees with the video (spec: `video.path`).
-fn probe_video(video_path: &str, missing: &[&'static str]) -> Result<ClipInfo, ProjectError> {
-    Err(ProjectError::ClipUnknown {
-        field: missing.first().copied().unwrap_or("video"),
-        video_path: Some(video_path.to_owned()),
-    })
 }
 
 impl Actor {
@@ -521,7 +516,7 @@ mod tests {
             "{message}"
         );
         assert!(message.contains("\"clip.mp4\""), "{message}");
-        assert!(message.contains("cannot probe videos"), "{message}");
+        assert!(message.contains("was not read"), "{message}");
         assert!(
             message.contains("width, height, fps and frame_count"),
             "{message}"

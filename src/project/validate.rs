@@ -47,6 +47,34 @@ pub const MIN_CORNER_OFF_LINE_FRACTION: f64 = 0.01;
 /// Checks everything the spec asks of a project, beyond its field types; `file` names the
 /// project file in messages. [`crate::project::load_project`] and
 /// [`crate::project::save_project`] both run it.
+/// Every key-frame of `project` (loaded from `file`) lies in a clip of `frame_count` frames:
+/// loading checks the length the project writes; this checks the one read from its video.
+pub fn check_keyframes_in_clip(
+    project: &Project,
+    file: &Path,
+    frame_count: u64,
+) -> Result<(), ProjectError> {
+    project
+        .keyframes
+        .iter()
+        .try_for_each(|keyframe| check_frame_in_clip(file, keyframe.frame, frame_count))
+}
+
+fn check_frame_in_clip(file: &Path, frame: u64, frame_count: u64) -> Result<(), ProjectError> {
+    if frame < frame_count {
+        return Ok(());
+    }
+    Err(ProjectError::invalid(
+        file,
+        Some(frame),
+        "frame",
+        format!(
+            "frame {frame} is past the end of the clip ({frame_count} frames: 0 to {})",
+            frame_count.saturating_sub(1)
+        ),
+    ))
+}
+
 pub fn validate_project(project: &Project, file: &Path) -> Result<(), ProjectError> {
     let checker = Checker {
         file,
@@ -382,17 +410,8 @@ impl Checker<'_> {
     ) -> Result<(), ProjectError> {
         let frame = keyframe.frame;
         let frame_count = project.video.as_ref().and_then(|video| video.frame_count);
-        if let Some(frame_count) = frame_count
-            && frame >= frame_count
-        {
-            return Err(self.in_keyframe(
-                frame,
-                "frame",
-                format!(
-                    "frame {frame} is past the end of the clip ({frame_count} frames: 0 to {})",
-                    frame_count - 1
-                ),
-            ));
+        if let Some(frame_count) = frame_count {
+            check_frame_in_clip(self.file, frame, frame_count)?;
         }
         let mut marked_references: BTreeMap<&str, usize> = BTreeMap::new();
         for (index, mark) in keyframe.floor.iter().enumerate() {

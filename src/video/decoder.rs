@@ -74,14 +74,22 @@ struct Deinterlacer {
     graph: ffmpeg::filter::Graph,
     /// The filter's input: format, size, time base and pixel aspect of the decoded frames.
     args: String,
+    /// Every field an image of its own ([`FIELD_RATE_FILTER`]).
+    field_rate: bool,
     flushed: bool,
 }
 
 /// The filter of [`Deinterlacer`]: every frame that is flagged interlaced, at frame rate.
 const DEINTERLACE_FILTER: &str = "bwdif=mode=send_frame:parity=auto:deint=interlaced";
 
+/// The filter of [`Deinterlacer`] at field rate: each field of every frame becomes an image
+/// of its own (every frame, flagged or not, so that field `2n` and `2n + 1` always come
+/// from frame `n`). Its output time base is half the input's: the first field keeps twice
+/// the frame's timestamp, the second is stamped half-way to the next frame.
+const FIELD_RATE_FILTER: &str = "bwdif=mode=send_field:parity=auto:deint=all";
+
 impl Deinterlacer {
-    fn new(args: String) -> Result<Deinterlacer, ffmpeg::Error> {
+    fn new(args: String, field_rate: bool) -> Result<Deinterlacer, ffmpeg::Error> {
         let mut graph = ffmpeg::filter::Graph::new();
         let find = |name: &str| ffmpeg::filter::find(name).ok_or(ffmpeg::Error::FilterNotFound);
         graph.add(&find("buffer")?, "in", &args)?;
@@ -89,11 +97,16 @@ impl Deinterlacer {
         graph
             .output("in", 0)?
             .input("out", 0)?
-            .parse(DEINTERLACE_FILTER)?;
+            .parse(if field_rate {
+                FIELD_RATE_FILTER
+            } else {
+                DEINTERLACE_FILTER
+            })?;
         graph.validate()?;
         Ok(Deinterlacer {
             graph,
             args,
+            field_rate,
             flushed: false,
         })
     }
@@ -120,7 +133,7 @@ impl Deinterlacer {
 
     /// A fresh filter (no frames kept), after a seek.
     fn reset(&mut self) -> Result<(), ffmpeg::Error> {
-        *self = Deinterlacer::new(std::mem::take(&mut self.args))?;
+        *self = Deinterlacer::new(std::mem::take(&mut self.args), self.field_rate)?;
         Ok(())
     }
 }
@@ -173,8 +186,15 @@ fn to_microseconds_floor(pts: i64, time_base: Rational) -> i64 {
 }
 
 impl VideoDecoder {
-    /// Opens `path` and indexes its video stream.
+    /// Opens `path` and indexes its video stream (interlaced video deinterlaced at frame rate).
     pub fn open(path: &Path) -> Result<VideoDecoder, VideoError> {
+        VideoDecoder::open_with(path, false)
+    }
+
+    /// Opens `path`; with `field_rate`, an interlaced video gives each field as an image of
+    /// its own (frame index = field index, twice the frames and frame rate; progressive video
+    /// is unaffected).
+    pub fn open_with(path: &Path, field_rate: bool) -> Result<VideoDecoder, VideoError> {
         init_ffmpeg();
         let open_error = |e: ffmpeg::Error| VideoError::Open {
             path: path.to_path_buf(),
@@ -296,6 +316,7 @@ impl VideoDecoder {
                 rotation_ccw_deg: rotation,
                 sample_aspect_ratio: sar,
                 interlaced: false,
+                field_rate: false,
                 codec,
             },
             input,
@@ -318,8 +339,13 @@ impl VideoDecoder {
         {
             let args = Deinterlacer::args_for(&first, this.time_base, this.decoder.aspect_ratio());
             // An FFmpeg without bwdif leaves the frames as they are, still usable.
-            this.deinterlacer = Deinterlacer::new(args).ok();
+            this.deinterlacer = Deinterlacer::new(args, field_rate).ok();
             this.info.interlaced = this.deinterlacer.is_some();
+            if this.info.interlaced && field_rate {
+                this.info.field_rate = true;
+                this.info.fps *= 2.0;
+                this.info.frame_count *= 2;
+            }
         }
         this.last_decoded = None;
         Ok(this)
@@ -339,6 +365,28 @@ impl VideoDecoder {
             frame,
             message: message.into(),
         }
+    }
+
+    /// Images per frame of the stream: 2 at field rate, else 1.
+    fn images_per_frame(&self) -> u64 {
+        if self.info.field_rate { 2 } else { 1 }
+    }
+
+    /// The image index of a frame out of [`Self::receive`], from its timestamp: at frame rate
+    /// the nearest frame's; at field rate (timestamps in half the time base) field `2n` is
+    /// stamped `2·pts(n)` and field `2n + 1` after it, before `2·pts(n + 1)`.
+    fn index_of_output(&self, out: &frame::Video) -> Option<u64> {
+        if !self.info.field_rate {
+            return out
+                .timestamp()
+                .or(out.pts())
+                .map(|pts| self.index_of_pts(pts));
+        }
+        let doubled = out.pts()?;
+        let frames_at_or_before = self.frame_pts.partition_point(|&p| 2 * p <= doubled);
+        let frame = frames_at_or_before.checked_sub(1)?;
+        let second = doubled != 2 * self.frame_pts[frame];
+        Some(2 * frame as u64 + u64::from(second))
     }
 
     /// The frame index of a decoded timestamp (the nearest frame where it is not exact).
@@ -384,7 +432,7 @@ impl VideoDecoder {
         self.last_decoded = None;
         self.next_counted = self
             .count_frames
-            .then(|| self.frame_pts.partition_point(|&p| p < key) as u64);
+            .then(|| self.frame_pts.partition_point(|&p| p < key) as u64 * self.images_per_frame());
         if let Some(deinterlacer) = &mut self.deinterlacer {
             deinterlacer.reset()?;
         }
@@ -497,6 +545,12 @@ impl VideoDecoder {
             let mut raw = frame::Video::empty();
             match self.decoder.receive_frame(&mut raw) {
                 Ok(()) => {
+                    // The filter stamps its output from the input's pts, which a packet
+                    // without one leaves unset: the decoder's best guess stands in.
+                    if raw.pts().is_none() {
+                        let guess = raw.timestamp();
+                        raw.set_pts(guess);
+                    }
                     if let Some(mut source) = deinterlacer.graph.get("in") {
                         // A frame the filter refuses (another size mid-stream) is skipped.
                         let _ = source.source().add(&raw);
@@ -523,7 +577,7 @@ impl VideoDecoder {
                 count,
             });
         }
-        let target_pts = self.frame_pts[index as usize];
+        let target_pts = self.frame_pts[(index / self.images_per_frame()) as usize];
         let decode_on = matches!(self.last_decoded, Some(last) if last < index && index - last <= DECODE_ON_WITHIN);
         let mut keys_back = 0;
         if !decode_on {
@@ -543,9 +597,10 @@ impl VideoDecoder {
                         counted
                     }
                     None => {
-                        let pts = decoded.timestamp().or(decoded.pts());
-                        let Some(pts) = pts else { continue };
-                        self.index_of_pts(pts)
+                        let Some(index) = self.index_of_output(&decoded) else {
+                            continue;
+                        };
+                        index
                     }
                 };
                 self.last_decoded = Some(got);

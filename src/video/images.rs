@@ -96,6 +96,7 @@ impl ImageFolder {
                 rotation_ccw_deg: 0,
                 sample_aspect_ratio: 1.0,
                 interlaced: false,
+                field_rate: false,
                 codec: "images".into(),
             },
             files,

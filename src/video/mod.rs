@@ -10,6 +10,7 @@ pub mod cache;
 pub mod decoder;
 pub mod encoder;
 pub mod images;
+pub mod probe;
 pub mod read_ahead;
 pub mod service;
 
@@ -23,6 +24,7 @@ use crate::motion::tracking::{GrayFrames, GrayImage};
 pub use cache::FrameCache;
 pub use decoder::VideoDecoder;
 pub use images::ImageFolder;
+pub use probe::{ClipError, ProjectClip, clip_of_project};
 pub use read_ahead::GrayReadAhead;
 pub use service::{FrameReply, VideoService};
 
@@ -122,6 +124,9 @@ pub struct VideoInfo {
     /// Interlaced (two fields per frame) and deinterlaced by FFmpeg's bwdif (false when this
     /// FFmpeg has no bwdif: the frames then come as they are).
     pub interlaced: bool,
+    /// Interlaced and opened at field rate: every field is an image of its own, so
+    /// `frame_count` and `fps` count fields (twice the stream's frames and rate).
+    pub field_rate: bool,
     /// The stream's codec, for messages ("h264", "vp9", "png").
     pub codec: String,
 }
@@ -153,6 +158,26 @@ pub enum VideoError {
     Stopped,
 }
 
+/// How a source of frames is opened.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SourceOptions {
+    /// The frame rate of a folder of images (a video file says its own).
+    pub folder_fps: f64,
+    /// An interlaced video gives every field as an image of its own (the project's
+    /// `video.field_rate`).
+    pub field_rate: bool,
+}
+
+impl SourceOptions {
+    /// A folder of images at `folder_fps`; interlaced video at frame rate.
+    pub fn frame_rate(folder_fps: f64) -> SourceOptions {
+        SourceOptions {
+            folder_fps,
+            field_rate: false,
+        }
+    }
+}
+
 /// A source of frames: a video file or a folder of images.
 #[derive(Debug)]
 pub enum FrameSource {
@@ -161,12 +186,18 @@ pub enum FrameSource {
 }
 
 impl FrameSource {
-    /// Opens a video file, or a folder of images (`fps` is the folder's frame rate).
-    pub fn open(path: &Path, folder_fps: f64) -> Result<FrameSource, VideoError> {
+    /// Opens a video file, or a folder of images.
+    pub fn open(path: &Path, options: SourceOptions) -> Result<FrameSource, VideoError> {
         if path.is_dir() {
-            Ok(FrameSource::Images(ImageFolder::open(path, folder_fps)?))
+            Ok(FrameSource::Images(ImageFolder::open(
+                path,
+                options.folder_fps,
+            )?))
         } else {
-            Ok(FrameSource::Video(Box::new(VideoDecoder::open(path)?)))
+            Ok(FrameSource::Video(Box::new(VideoDecoder::open_with(
+                path,
+                options.field_rate,
+            )?)))
         }
     }
 

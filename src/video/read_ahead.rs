@@ -8,7 +8,7 @@ use std::path::Path;
 use std::sync::mpsc::{self, Receiver, Sender, SyncSender, TryRecvError};
 use std::thread::JoinHandle;
 
-use super::{FrameSource, VideoError, VideoInfo};
+use super::{FrameSource, SourceOptions, VideoError, VideoInfo};
 use crate::motion::tracking::{GrayFrames, GrayImage};
 
 /// How many frames the thread decodes ahead of the tracker (1080p: 2 MB each).
@@ -42,9 +42,9 @@ impl std::fmt::Debug for Decoded {
 }
 
 impl GrayReadAhead {
-    /// Opens `path` (a video or a folder of images at `folder_fps`) on a new thread; an
-    /// error to open it is returned here.
-    pub fn open(path: &Path, folder_fps: f64) -> Result<GrayReadAhead, VideoError> {
+    /// Opens `path` (a video or a folder of images) on a new thread; an error to open it is
+    /// returned here.
+    pub fn open(path: &Path, options: SourceOptions) -> Result<GrayReadAhead, VideoError> {
         let (restart_tx, restart_rx) = mpsc::channel::<(u64, u64)>();
         let (decoded_tx, decoded_rx) = mpsc::sync_channel::<Decoded>(READ_AHEAD_FRAMES);
         let (opened_tx, opened_rx) = mpsc::channel::<Result<VideoInfo, VideoError>>();
@@ -53,7 +53,7 @@ impl GrayReadAhead {
         let thread = std::thread::Builder::new()
             .name("tracking frames".into())
             .spawn(move || {
-                let source = match FrameSource::open(&thread_path, folder_fps) {
+                let source = match FrameSource::open(&thread_path, options) {
                     Ok(source) => {
                         let _ = opened_tx.send(Ok(source.info().clone()));
                         source
@@ -198,8 +198,8 @@ mod tests {
 
     #[test]
     fn frames_in_order_and_out_of_order_are_the_decoder_s_frames() {
-        let mut ahead = GrayReadAhead::open(&demo(), 25.0).unwrap();
-        let mut direct = FrameSource::open(&demo(), 25.0).unwrap();
+        let mut ahead = GrayReadAhead::open(&demo(), SourceOptions::frame_rate(25.0)).unwrap();
+        let mut direct = FrameSource::open(&demo(), SourceOptions::frame_rate(25.0)).unwrap();
         assert_eq!(ahead.info().frame_count, 100);
         for index in [0, 1, 2, 3, 50, 51, 10, 99, 98] {
             let a = ahead.gray_frame(index).unwrap();
@@ -213,13 +213,17 @@ mod tests {
 
     #[test]
     fn a_missing_video_is_an_error_when_opened() {
-        let error = GrayReadAhead::open(Path::new("/nonexistent/clip.mp4"), 25.0).unwrap_err();
+        let error = GrayReadAhead::open(
+            Path::new("/nonexistent/clip.mp4"),
+            SourceOptions::frame_rate(25.0),
+        )
+        .unwrap_err();
         assert!(error.to_string().contains("clip.mp4"), "{error}");
     }
 
     #[test]
     fn dropping_it_mid_run_stops_the_thread() {
-        let mut ahead = GrayReadAhead::open(&demo(), 25.0).unwrap();
+        let mut ahead = GrayReadAhead::open(&demo(), SourceOptions::frame_rate(25.0)).unwrap();
         ahead.gray_frame(0).unwrap();
         drop(ahead);
     }

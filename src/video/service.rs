@@ -10,7 +10,7 @@ use std::sync::mpsc::{self, Receiver, RecvTimeoutError, Sender, TryRecvError};
 use std::thread::JoinHandle;
 use std::time::Duration;
 
-use super::{FrameCache, FrameSource, RgbaFrame, VideoError, VideoInfo};
+use super::{FrameCache, FrameSource, RgbaFrame, SourceOptions, VideoError, VideoInfo};
 
 /// What the video thread sends back.
 #[derive(Debug)]
@@ -46,15 +46,19 @@ pub struct VideoService {
 type Notify = Box<dyn Fn() + Send>;
 
 impl VideoService {
-    /// Starts the thread, which opens `path` (a video, or a folder of images at
-    /// `folder_fps`) and replies [`FrameReply::Opened`] first.
-    pub fn spawn(path: &Path, folder_fps: f64, cache_bytes: usize, notify: Notify) -> VideoService {
+    /// Starts the thread, which opens `path` (a video, or a folder of images) and replies [`FrameReply::Opened`] first.
+    pub fn spawn(
+        path: &Path,
+        options: SourceOptions,
+        cache_bytes: usize,
+        notify: Notify,
+    ) -> VideoService {
         let (request_tx, request_rx) = mpsc::channel();
         let (reply_tx, reply_rx) = mpsc::channel();
         let owned = path.to_path_buf();
         let thread = std::thread::Builder::new()
             .name("video-decoder".into())
-            .spawn(move || run(owned, folder_fps, cache_bytes, request_rx, reply_tx, notify))
+            .spawn(move || run(owned, options, cache_bytes, request_rx, reply_tx, notify))
             .ok();
         VideoService {
             path: path.to_path_buf(),
@@ -97,7 +101,7 @@ impl Drop for VideoService {
 
 fn run(
     path: PathBuf,
-    folder_fps: f64,
+    options: SourceOptions,
     cache_bytes: usize,
     requests: Receiver<Request>,
     replies: Sender<FrameReply>,
@@ -108,7 +112,7 @@ fn run(
         notify();
         sent
     };
-    let mut source = match FrameSource::open(&path, folder_fps) {
+    let mut source = match FrameSource::open(&path, options) {
         Ok(source) => {
             if !send(FrameReply::Opened(Ok(source.info().clone()))) {
                 return;
