@@ -14,11 +14,14 @@ use mocap_annotator::export::overlay_video::{project_video_path, write_overlay_v
 use mocap_annotator::export::{
     cameras_json::cameras_json, joints_csv::joints_csv, write_file_atomic,
 };
+use mocap_annotator::motion::shots::Shots;
 use mocap_annotator::motion::{InbetweenSettings, Solution, solve_project, solve_project_tracked};
 use mocap_annotator::project::load_project;
+use mocap_annotator::project::save_project;
 use mocap_annotator::project::{ClipInfo, Project};
-use mocap_annotator::video::GrayReadAhead;
+use mocap_annotator::video::cut_detection::detect_cuts;
 use mocap_annotator::video::probe::{clip_of_project, source_options};
+use mocap_annotator::video::{GrayReadAhead, SourceOptions};
 
 #[derive(Parser, Debug)]
 #[command(
@@ -39,6 +42,18 @@ enum Command {
     Solve(SolveArgs),
     /// Run an accuracy experiment and print its table.
     Eval(EvalArgs),
+    /// Find the hard shot cuts of a video, or of a project's video, and print them (JSON).
+    DetectCuts(DetectCutsArgs),
+}
+
+#[derive(clap::Args, Debug)]
+struct DetectCutsArgs {
+    /// A video (or a folder of images), or a project (*.json) whose video to read.
+    input: PathBuf,
+    /// Store the cuts found in the project's `video.shot_cuts` (replacing those there; the
+    /// file is rewritten atomically).
+    #[arg(long)]
+    write: bool,
 }
 
 #[derive(clap::Args, Debug)]
@@ -132,6 +147,7 @@ fn main() -> ExitCode {
     let result = match cli.command {
         Some(Command::Solve(args)) => solve(&args),
         Some(Command::Eval(args)) => eval(&args),
+        Some(Command::DetectCuts(args)) => detect_cuts_command(&args),
         None => open_window(cli.file.as_deref()),
     };
     match result {
@@ -162,6 +178,16 @@ fn solve(args: &SolveArgs) -> Result<()> {
         eprintln!("mocap-annotator: warning: {warning}");
     }
     let clip = probed.clip;
+    let keyed: Vec<u64> = project.keyframes.iter().map(|k| k.frame).collect();
+    for shot in Shots::of_project(&project, clip.frame_count).shots_without(&keyed) {
+        eprintln!(
+            "mocap-annotator: warning: {}: the shot of frames {}–{} has no key-frame: its \
+             frames hold the nearest key-frame's camera and poses",
+            args.project.display(),
+            shot.start,
+            shot.end - 1
+        );
+    }
     let solution = solve_with_video(&project, &args.project, &clip, args.no_tracking)
         .with_context(|| format!("{}", args.project.display()))?;
     let needs_actors = args.joints.is_some()
@@ -305,6 +331,67 @@ fn solve_with_video(
         );
     }
     Ok(solution)
+}
+
+fn detect_cuts_command(args: &DetectCutsArgs) -> Result<()> {
+    let is_project = args
+        .input
+        .extension()
+        .is_some_and(|e| e.eq_ignore_ascii_case("json"));
+    let project = if is_project {
+        Some(load_project(&args.input)?)
+    } else {
+        None
+    };
+    if args.write && project.is_none() {
+        bail!(
+            "{}: --write stores the cuts in a project: give the project (*.json), not its video",
+            args.input.display()
+        );
+    }
+    let (video, options) = match &project {
+        Some(project) => {
+            let video = project_video_path(project, &args.input).with_context(|| {
+                format!(
+                    "{}: the project has no video (video.path)",
+                    args.input.display()
+                )
+            })?;
+            let fps = project.video.as_ref().and_then(|v| v.fps).unwrap_or(25.0);
+            (video, source_options(project, fps))
+        }
+        None => (args.input.clone(), SourceOptions::frame_rate(25.0)),
+    };
+    let mut frames = GrayReadAhead::open(&video, options)?;
+    let frame_count = frames.info().frame_count;
+    let started = std::time::Instant::now();
+    let mut last_tenth = u64::MAX;
+    let mut progress = |done: u64, total: u64| {
+        let tenth = 10 * done / total.max(1);
+        if tenth != last_tenth && started.elapsed().as_secs_f64() > 1.0 {
+            eprintln!("mocap-annotator: detecting cuts: {done}/{total} frames");
+            last_tenth = tenth;
+        }
+        true
+    };
+    let cuts = detect_cuts(&mut frames, frame_count, &mut progress).unwrap_or_default();
+    println!(
+        "{}",
+        serde_json::json!({
+            "video": video.display().to_string(),
+            "frame_count": frame_count,
+            "shot_cuts": cuts,
+        })
+    );
+    if args.write
+        && let Some(mut project) = project
+    {
+        if let Some(v) = project.video.as_mut() {
+            v.shot_cuts = cuts;
+        }
+        save_project(&project, &args.input)?;
+    }
+    Ok(())
 }
 
 /// Where each actor's BVH goes: `<dir>/<actor id>.bvh` when `target` is a directory (or ends

@@ -1347,3 +1347,53 @@ fn an_interlaced_clip_at_field_rate_has_twice_the_frames() {
     assert!(!outcome.output.status.success(), "{}", outcome.describe());
     assert!(outcome.stderr().contains("47"), "{}", outcome.describe());
 }
+
+/// `video.shot_cuts`: a static camera is calibrated per shot (two tripods cut together), and
+/// a moving camera is held, not interpolated, up to a cut and from it.
+#[test]
+fn each_shot_has_its_own_cameras_and_nothing_crosses_a_cut() {
+    // Static: key-frames 0 and 10 seen by one camera, 30 and 40 by another; cut at 20.
+    let (first, second) = (truth(Motion::Static, 0), looking_down_turned(30.0, 20.0));
+    let mut document = project_with_keyframes(
+        Motion::Static,
+        vec![
+            keyframe(0, &corners_seen_by(&first)),
+            keyframe(10, &corners_seen_by(&first)),
+            keyframe(30, &corners_seen_by(&second)),
+            keyframe(40, &corners_seen_by(&second)),
+        ],
+    );
+    document["video"]["shot_cuts"] = json!([20]);
+    let cameras = frames_of(
+        &assert_solves(&run_solve(&to_text(&document))),
+        &[0, 10, 30, 40],
+    );
+    for (frame, camera) in cameras.iter().enumerate() {
+        let truth = if frame < 20 { &first } else { &second };
+        assert_matches_truth(camera, truth, frame as u64);
+    }
+    // Moving: key-frames 0, 10 | cut at 20 | 30, 40.
+    let mut document = valid_project(Motion::Moving);
+    document["keyframes"]
+        .as_array_mut()
+        .unwrap()
+        .retain(|k| k["frame"] != json!(20));
+    document["video"]["shot_cuts"] = json!([20]);
+    let cameras = frames_of(
+        &assert_solves(&run_solve(&to_text(&document))),
+        &[0, 10, 30, 40],
+    );
+    for (frame, camera) in cameras.iter().enumerate().take(30).skip(11) {
+        let held_from = if frame < 20 { 10 } else { 30 };
+        assert_matches_truth(camera, &truth(Motion::Moving, held_from), frame as u64);
+    }
+    // A shot without key-frames is said on stderr.
+    document["video"]["shot_cuts"] = json!([20, 25]);
+    let outcome = run_solve(&to_text(&document));
+    assert_solves(&outcome);
+    assert!(
+        outcome.stderr().contains("frames 20–24 has no key-frame"),
+        "{}",
+        outcome.describe()
+    );
+}

@@ -10,6 +10,7 @@
 //! Layout: the menu bar on top; the tools on the left; the 3D view on the right; the
 //! timeline at the bottom; the video in the middle.
 
+pub mod cut_detection_job;
 pub mod document;
 pub mod solver;
 pub mod tools;
@@ -31,6 +32,7 @@ use crate::export::joints_csv::joints_csv;
 use crate::export::overlay_video::write_overlay_video;
 use crate::export::write_file_atomic;
 use crate::geometry::calibration::CalibrationError;
+use crate::motion::shots::Shots;
 use crate::motion::{JointOrigin, Solution, SolveError};
 use crate::project::{Actor, ClipInfo, Project, Reference, save_project};
 use crate::render::overlay::{OverlayStyle, actor_color, overlay_primitives};
@@ -38,6 +40,7 @@ use crate::render::{Primitive, ViewRenderer, ViewScene, ViewTransform};
 use crate::video::cache::DEFAULT_CACHE_BYTES;
 use crate::video::probe::source_options;
 use crate::video::{FrameReply, RgbaFrame, SourceOptions, VideoInfo, VideoService};
+use cut_detection_job::{CutDetectionJob, CutDetectionPoll};
 
 use document::{Document, EditScope, recoverable_autosave};
 use solver::{BackgroundSolver, SolveStage};
@@ -235,6 +238,10 @@ pub struct AnnotatorApp {
     stats_path: Option<PathBuf>,
     egui_ctx: egui::Context,
     overlay_export: Option<OverlayExport>,
+    /// Shot cuts being detected in the video.
+    cut_detection: Option<CutDetectionJob>,
+    /// Detect the shot cuts once the video opens (a new project from a video).
+    detect_cuts_when_opened: bool,
     /// The timeline's in-between quality steps of a solution.
     inbetween_quality: Option<(Arc<Solution>, Vec<Option<u8>>)>,
 }
@@ -390,6 +397,8 @@ impl AnnotatorApp {
             stats_path: std::env::var_os("MOCAP_ANNOTATOR_STATS").map(PathBuf::from),
             egui_ctx: ctx,
             overlay_export: None,
+            cut_detection: None,
+            detect_cuts_when_opened: false,
             inbetween_quality: None,
         };
         if let Some(file) = file {
@@ -501,12 +510,17 @@ impl AnnotatorApp {
             add_defaults(&mut project);
             self.install(Document::new(project, None), None);
             self.start_video(path);
+            self.detect_cuts_when_opened = true;
             self.status = format!("Opening {}…", path.display());
             self.remember(path);
         }
     }
 
     fn install(&mut self, doc: Document, clip: Option<ClipInfo>) {
+        if let Some(job) = self.cut_detection.take() {
+            job.cancel();
+        }
+        self.detect_cuts_when_opened = false;
         self.doc = Some(doc);
         self.clip = clip;
         self.video = None;
@@ -1242,7 +1256,105 @@ impl AnnotatorApp {
                 clip.width, clip.height, clip.fps, clip.frame_count
             );
         }
+        if std::mem::take(&mut self.detect_cuts_when_opened) {
+            self.detect_shot_cuts();
+        }
         self.request_solve(EditScope::Everything);
+    }
+
+    // ---------------------------------------------------------------------------------
+    // Shot cuts
+    // ---------------------------------------------------------------------------------
+
+    /// Finds the shot cuts of the video on a thread of its own (progress in the menu bar);
+    /// when found, they replace the project's, as one edit that undo takes back.
+    pub fn detect_shot_cuts(&mut self) {
+        let (Some(doc), Some(video)) = (&self.doc, &self.video) else {
+            self.status = "No video to detect shot cuts in.".into();
+            return;
+        };
+        if self.cut_detection.is_some() {
+            self.status = "The shot cuts are being detected already.".into();
+            return;
+        }
+        let fps = self.clip.map_or(25.0, |c| c.fps);
+        let options = source_options(&doc.project, fps);
+        let ctx = self.egui_ctx.clone();
+        match CutDetectionJob::spawn(
+            &video.path,
+            options,
+            Box::new(move || ctx.request_repaint()),
+        ) {
+            Ok(job) => {
+                self.status = format!("Detecting the shot cuts of {}…", video.path.display());
+                self.cut_detection = Some(job);
+            }
+            Err(e) => self.status = format!("Cannot detect shot cuts: {e}"),
+        }
+    }
+
+    /// Takes the detection's cuts when it ends.
+    fn poll_cut_detection(&mut self) {
+        let Some(job) = &self.cut_detection else {
+            return;
+        };
+        let poll = job.poll();
+        let video = job.video().display().to_string();
+        match poll {
+            CutDetectionPoll::Running => return,
+            CutDetectionPoll::Found(cuts) => {
+                let described = describe_cuts(&cuts);
+                let changed = self
+                    .doc
+                    .as_ref()
+                    .is_some_and(|d| d.project.shot_cuts() != cuts.as_slice());
+                if changed {
+                    self.apply_edit(EditScope::Everything, false, |p| {
+                        if let Some(v) = p.video.as_mut() {
+                            v.shot_cuts = cuts;
+                        }
+                    });
+                }
+                self.status = format!("{described} in {video}.");
+            }
+            CutDetectionPoll::Failed(e) => {
+                self.status = format!("Shot cuts not detected: {e}");
+            }
+            CutDetectionPoll::Cancelled => self.status = "Shot cut detection cancelled.".into(),
+        }
+        self.cut_detection = None;
+    }
+
+    /// The detection's progress (0 to 1) while it runs.
+    pub fn cut_detection_progress(&self) -> Option<f32> {
+        self.cut_detection.as_ref().map(CutDetectionJob::progress)
+    }
+
+    /// A shot cut at the current frame is removed, or one is added (the frame begins a new
+    /// shot).
+    pub fn toggle_shot_cut(&mut self) {
+        let Some(doc) = &self.doc else { return };
+        let frame = self.frame;
+        if frame == 0 {
+            self.status = "Frame 0 begins the first shot: a cut goes on a later frame.".into();
+            return;
+        }
+        let had = doc.project.shot_cuts().contains(&frame);
+        self.apply_edit(EditScope::Everything, false, |p| {
+            if let Some(v) = p.video.as_mut() {
+                if had {
+                    v.shot_cuts.retain(|&c| c != frame);
+                } else {
+                    let at = v.shot_cuts.partition_point(|&c| c < frame);
+                    v.shot_cuts.insert(at, frame);
+                }
+            }
+        });
+        self.status = if had {
+            format!("Removed the shot cut at frame {frame}.")
+        } else {
+            format!("Frame {frame} begins a new shot.")
+        };
     }
 
     fn advance_playback(&mut self) {
@@ -1394,6 +1506,9 @@ impl AnnotatorApp {
         if pressed(Key::C, Modifiers::NONE) {
             self.copy_previous_pose();
         }
+        if pressed(Key::X, Modifiers::NONE) {
+            self.toggle_shot_cut();
+        }
         if pressed(Key::Delete, Modifiers::NONE) || pressed(Key::Backspace, Modifiers::NONE) {
             self.delete_selected();
         }
@@ -1490,6 +1605,27 @@ impl AnnotatorApp {
                     self.redo();
                 }
             });
+            ui.menu_button("Video", |ui| {
+                let has_video = self.video.is_some() && self.doc.is_some();
+                if ui
+                    .add_enabled(
+                        has_video && self.cut_detection.is_none(),
+                        egui::Button::new("Detect shot cuts"),
+                    )
+                    .on_hover_text("Find the hard cuts of an edited clip; they replace the project's (undo takes them back).")
+                    .clicked()
+                {
+                    ui.close();
+                    self.detect_shot_cuts();
+                }
+                if ui
+                    .add_enabled(self.doc.is_some(), egui::Button::new("Shot cut here  (X)"))
+                    .clicked()
+                {
+                    ui.close();
+                    self.toggle_shot_cut();
+                }
+            });
             ui.menu_button("Export", |ui| {
                 let ready = self.solution.is_some();
                 for (label, kind) in [
@@ -1515,6 +1651,14 @@ impl AnnotatorApp {
             ui.with_layout(egui::Layout::right_to_left(egui::Align::Center), |ui| {
                 if let Some(done) = self.overlay_export_progress() {
                     progress_bar(ui, done, "writing the overlay video");
+                }
+                if let Some(done) = self.cut_detection_progress() {
+                    if ui.small_button("Cancel").clicked()
+                        && let Some(job) = &self.cut_detection
+                    {
+                        job.cancel();
+                    }
+                    progress_bar(ui, done, "detecting shot cuts");
                 }
                 if self.solver.is_busy() {
                     if ui.small_button("Cancel").clicked() {
@@ -1995,6 +2139,18 @@ impl AnnotatorApp {
             if let Some(doc) = &self.doc {
                 let keys = doc.project.keyframes.len();
                 ui.weak(format!("{keys} key-frames"));
+                let shots = Shots::of_project(&doc.project, clip.frame_count);
+                if shots.count() > 1 {
+                    let shot = shots.shot_of(self.frame);
+                    let range = shots.range(shot);
+                    ui.weak(format!(
+                        "shot {} of {} (frames {}–{})",
+                        shot + 1,
+                        shots.count(),
+                        range.start,
+                        range.end.saturating_sub(1)
+                    ));
+                }
             }
         });
         let Some(doc) = &self.doc else { return };
@@ -2071,6 +2227,17 @@ impl AnnotatorApp {
                     );
                 }
             }
+        }
+        // Shot cuts: a dashed line across the timeline just before the frame that begins a
+        // new shot.
+        for &cut in doc.project.shot_cuts() {
+            let x = x_of(cut as f64 - 0.5);
+            painter.add(egui::Shape::dashed_line(
+                &[Pos2::new(x, rect.top()), Pos2::new(x, rect.bottom())],
+                egui::Stroke::new(2.0, Color32::from_rgb(240, 120, 220)),
+                4.0,
+                3.0,
+            ));
         }
         // Key-frame markers per actor (a row each), floor marks in yellow on top.
         let actor_count = doc.project.actors.len().max(1);
@@ -2257,6 +2424,7 @@ pub const SHORTCUTS: &[(&str, &str)] = &[
     ("F  J  V", "floor tool / joint tool / select"),
     ("K", "add or remove a key-frame here"),
     ("C", "copy the previous key-frame's pose"),
+    ("X", "a shot cut here: the frame begins a new shot (or not)"),
     ("O", "the selected joint is occluded (or not)"),
     (
         "D",
@@ -2269,6 +2437,17 @@ pub const SHORTCUTS: &[(&str, &str)] = &[
     ("0", "fit the frame in the view"),
     ("F1  ?", "this help"),
 ];
+
+/// "No shot cuts", "1 shot cut (frame 40)", "3 shot cuts (frames 40, 80, 100)".
+fn describe_cuts(cuts: &[u64]) -> String {
+    let frames: Vec<String> = cuts.iter().map(u64::to_string).collect();
+    match cuts.len() {
+        0 => "No shot cuts".into(),
+        1 => format!("1 shot cut (frame {})", frames[0]),
+        n if n <= 12 => format!("{n} shot cuts (frames {})", frames.join(", ")),
+        n => format!("{n} shot cuts (frames {}, …)", frames[..12].join(", ")),
+    }
+}
 
 fn new_actor(id: &str) -> Actor {
     Actor {
@@ -2362,6 +2541,7 @@ impl eframe::App for AnnotatorApp {
 
         self.poll_solver();
         self.poll_overlay_export();
+        self.poll_cut_detection();
         if self.solver.tracking_progress().is_some() {
             // The progress bar moves without input.
             ctx.request_repaint_after(Duration::from_millis(200));

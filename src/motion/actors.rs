@@ -3,7 +3,8 @@
 //! key-frames interpolate the key-frame poses ([`interpolate_pose`]: linear pelvis position,
 //! slerp of the pelvis and chest orientations and of every bone direction); with video,
 //! [`super::inbetween`] then fuses that prediction with 2D tracks. Frames before the first and
-//! after the last key-frame hold the nearest one.
+//! after the last key-frame hold the nearest one; nothing is interpolated across a shot cut
+//! ([`super::shots`]).
 //!
 //! Cubic curves through the neighbouring key-frames were measured and not kept: the key-frame
 //! poses carry the fit's noise, which a Catmull–Rom spline amplifies between them (`eval --bvh
@@ -21,6 +22,7 @@ use crate::project::{DepthHint, Project};
 
 use super::cameras::FrameCamera;
 use super::inbetween::{JointTrace, untracked_traces};
+use super::shots::{KeyedFrom, Shots, keyed_from};
 
 /// The click uncertainty of a joint the user marked as seen, in pixels.
 pub const CLICK_SIGMA_PX: f64 = 2.0;
@@ -124,7 +126,7 @@ pub fn solve_actors(
         };
         match fit_actor(&observations, &settings) {
             Ok(fit) => {
-                let poses = interpolate_poses(&fit, frame_count);
+                let poses = interpolate_poses(&fit, &Shots::of_project(project, frame_count));
                 let traces = untracked_traces(&fit, project, &actor.id, frame_count);
                 solutions.push(ActorSolution {
                     actor_id: actor.id.clone(),
@@ -139,30 +141,23 @@ pub fn solve_actors(
     (solutions, failures)
 }
 
-/// One pose per frame from the key-frame poses: [`interpolate_pose`] between key-frames, the
-/// nearest key-frame's pose before the first and after the last.
-pub fn interpolate_poses(fit: &ActorFit, frame_count: u64) -> Vec<(Pose, PoseSource)> {
-    let keyed: Vec<(u64, Pose)> = fit.keyframes.iter().map(|k| (k.frame, k.pose)).collect();
-    let mut out = Vec::with_capacity(frame_count as usize);
-    let mut next = 0usize;
-    for frame in 0..frame_count {
-        while next < keyed.len() && keyed[next].0 < frame {
-            next += 1;
-        }
-        let pose = match (next.checked_sub(1), keyed.get(next)) {
-            (_, Some((f, pose))) if *f == frame => (*pose, PoseSource::Keyframe),
-            (Some(i), Some((f1, p1))) => {
-                let (f0, p0) = &keyed[i];
-                let s = (frame - f0) as f64 / (f1 - f0) as f64;
-                (interpolate_pose(p0, p1, s), PoseSource::Inbetween)
-            }
-            (Some(i), None) => (keyed[i].1, PoseSource::Inbetween),
-            (None, Some((_, p))) => (*p, PoseSource::Inbetween),
-            (None, None) => break,
-        };
-        out.push(pose);
-    }
-    out
+/// One pose per frame of `shots`' clip from the key-frame poses: [`interpolate_pose`]
+/// between the key-frames of a shot, the nearest key-frame's pose before its first and after
+/// its last, never across a cut ([`keyed_from`]).
+pub fn interpolate_poses(fit: &ActorFit, shots: &Shots) -> Vec<(Pose, PoseSource)> {
+    let frames: Vec<u64> = fit.keyframes.iter().map(|k| k.frame).collect();
+    let pose = |i: usize| fit.keyframes[i].pose;
+    keyed_from(&frames, shots)
+        .into_iter()
+        .map(|from| match from {
+            KeyedFrom::Key(i) => (pose(i), PoseSource::Keyframe),
+            KeyedFrom::Between(a, b, s) => (
+                interpolate_pose(&pose(a), &pose(b), s),
+                PoseSource::Inbetween,
+            ),
+            KeyedFrom::Held(i) => (pose(i), PoseSource::Inbetween),
+        })
+        .collect()
 }
 
 /// The pose a fraction `s` of the way from `a` to `b`.

@@ -1,7 +1,9 @@
 //! A camera for every frame of the clip: the key-frames' floor marks calibrate the camera
 //! ([`crate::geometry::calibration`]); a static camera is the same in every frame; a moving
 //! camera is interpolated between key-frames (slerp of the rotation, linear centre and
-//! focal length) and held before the first and after the last calibrated key-frame.
+//! focal length) and held before the first and after the last calibrated key-frame. Each
+//! shot of an edited clip ([`super::shots`]) has its own cameras: a static camera is
+//! calibrated per shot, and a moving one is never interpolated across a cut.
 
 use nalgebra::{Point2, Rotation3, Vector3};
 
@@ -13,6 +15,7 @@ use crate::geometry::rotation::slerp_rotation;
 use crate::project::{CameraMotion, ClipInfo, Project, Reference};
 
 use super::SolveError;
+use super::shots::{KeyedFrom, Shots, keyed_from};
 
 /// Where a frame's camera came from.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
@@ -101,20 +104,49 @@ pub fn solve_cameras(project: &Project, clip: &ClipInfo) -> Result<Vec<FrameCame
     };
     let views = floor_views(project);
     let at_fault = |error: CalibrationError| SolveError::Calibration { source: error };
+    let shots = Shots::of_project(project, clip.frame_count);
     match project.camera.motion {
         CameraMotion::Static => {
-            let camera = calibrate_static(&views, &intrinsics).map_err(at_fault)?;
+            // One camera per shot, from the floor marks of that shot's key-frames; a shot
+            // without any holds the camera of the nearest shot that has them.
+            let mut per_shot: Vec<Option<PinholeCamera>> = vec![None; shots.count()];
+            for (shot, camera) in per_shot.iter_mut().enumerate() {
+                let in_shot: Vec<FloorView> = views
+                    .iter()
+                    .filter(|v| shots.shot_of(v.frame) == shot)
+                    .cloned()
+                    .collect();
+                if !in_shot.is_empty() {
+                    *camera = Some(calibrate_static(&in_shot, &intrinsics).map_err(at_fault)?);
+                }
+            }
+            if per_shot.iter().all(Option::is_none) {
+                // No floor marks at all: the calibration says so.
+                calibrate_static(&views, &intrinsics).map_err(at_fault)?;
+            }
+            let calibrated: Vec<(usize, PinholeCamera)> = per_shot
+                .iter()
+                .enumerate()
+                .filter_map(|(shot, camera)| camera.map(|c| (shot, c)))
+                .collect();
             let keyframes: std::collections::BTreeSet<u64> =
                 project.keyframes.iter().map(|k| k.frame).collect();
             Ok((0..clip.frame_count)
-                .map(|frame| FrameCamera {
-                    frame,
-                    camera,
-                    source: if keyframes.contains(&frame) {
-                        CameraSource::Keyframe
-                    } else {
-                        CameraSource::Inbetween
-                    },
+                .filter_map(|frame| {
+                    let shot = shots.shot_of(frame);
+                    let camera = match per_shot[shot] {
+                        Some(camera) => camera,
+                        None => calibrated.iter().min_by_key(|(s, _)| s.abs_diff(shot))?.1,
+                    };
+                    Some(FrameCamera {
+                        frame,
+                        camera,
+                        source: if keyframes.contains(&frame) {
+                            CameraSource::Keyframe
+                        } else {
+                            CameraSource::Inbetween
+                        },
+                    })
                 })
                 .collect())
         }
@@ -128,36 +160,35 @@ pub fn solve_cameras(project: &Project, clip: &ClipInfo) -> Result<Vec<FrameCame
                 .map_err(at_fault)?;
             let keyed: Vec<(u64, PinholeCamera)> =
                 views.iter().map(|v| v.frame).zip(cameras).collect();
-            Ok(interpolate_cameras(&keyed, clip.frame_count))
+            Ok(interpolate_cameras(&keyed, &shots))
         }
     }
 }
 
-/// One camera per frame from cameras at sorted key-frames: held outside them, interpolated
-/// between them.
-pub fn interpolate_cameras(keyed: &[(u64, PinholeCamera)], frame_count: u64) -> Vec<FrameCamera> {
-    let mut out = Vec::with_capacity(frame_count as usize);
-    let mut next = 0usize;
-    for frame in 0..frame_count {
-        while next < keyed.len() && keyed[next].0 < frame {
-            next += 1;
-        }
-        let (camera, source) = match (next.checked_sub(1).map(|i| &keyed[i]), keyed.get(next)) {
-            (_, Some((f, camera))) if *f == frame => (*camera, CameraSource::Keyframe),
-            (Some((f0, c0)), Some((f1, c1))) => {
-                let s = (frame - f0) as f64 / (f1 - f0) as f64;
-                (interpolate_camera(c0, c1, s), CameraSource::Inbetween)
+/// One camera per frame of `shots`' clip from cameras at sorted key-frames: interpolated
+/// between the key-frames of a shot, held before its first and after its last, never across
+/// a cut ([`keyed_from`]).
+pub fn interpolate_cameras(keyed: &[(u64, PinholeCamera)], shots: &Shots) -> Vec<FrameCamera> {
+    let frames: Vec<u64> = keyed.iter().map(|(frame, _)| *frame).collect();
+    keyed_from(&frames, shots)
+        .into_iter()
+        .enumerate()
+        .map(|(frame, from)| {
+            let (camera, source) = match from {
+                KeyedFrom::Key(i) => (keyed[i].1, CameraSource::Keyframe),
+                KeyedFrom::Between(a, b, s) => (
+                    interpolate_camera(&keyed[a].1, &keyed[b].1, s),
+                    CameraSource::Inbetween,
+                ),
+                KeyedFrom::Held(i) => (keyed[i].1, CameraSource::Inbetween),
+            };
+            FrameCamera {
+                frame: frame as u64,
+                camera,
+                source,
             }
-            (Some((_, c)), None) | (None, Some((_, c))) => (*c, CameraSource::Inbetween),
-            (None, None) => break,
-        };
-        out.push(FrameCamera {
-            frame,
-            camera,
-            source,
-        });
-    }
-    out
+        })
+        .collect()
 }
 
 /// The camera a fraction `s` of the way from `a` to `b`.

@@ -34,6 +34,7 @@
 use nalgebra::{Point2, Point3, Vector3};
 
 use super::cameras::FrameCamera;
+use super::shots::{Shots, tracking_spans};
 use super::tracking::{
     GrayFrames, GrayImage, PixelWindow, Pyramid, TrackStep, TrackerSettings, track_chain,
 };
@@ -299,25 +300,16 @@ pub fn track_inbetweens(
     let frame_count = poses.len() as u64;
     let mut traces = untracked_traces(fit, project, actor_id, frame_count);
     let mut stats = TrackingStats::default();
-    // The spans: before the first key-frame (tracked backward only), between key-frames, and
-    // after the last (forward only): (first frame, last frame, starts on a key-frame, ends on
-    // one).
+    // The spans, none across a shot cut: before a shot's first key-frame (tracked backward
+    // only), between key-frames, and after its last (forward only): (first frame, last frame,
+    // starts on a key-frame, ends on one).
     let keyframes: Vec<u64> = fit
         .keyframes
         .iter()
         .map(|k| k.frame)
         .filter(|&f| f < frame_count)
         .collect();
-    let mut spans: Vec<(u64, u64, bool, bool)> = Vec::new();
-    if let (Some(&first), Some(&last)) = (keyframes.first(), keyframes.last()) {
-        if first > 0 {
-            spans.push((0, first, false, true));
-        }
-        spans.extend(keyframes.windows(2).map(|w| (w[0], w[1], true, true)));
-        if last + 1 < frame_count {
-            spans.push((last, frame_count - 1, true, false));
-        }
-    }
+    let spans = tracking_spans(&keyframes, &Shots::of_project(project, frame_count));
     let total: u64 = spans.iter().map(|s| s.1 - s.0).sum();
     let mut done = 0u64;
     // The last frame decoded, kept: the next span starts on it.

@@ -12,6 +12,7 @@ use crate::project::Project;
 use super::Solution;
 use super::actors::{actor_observations, interpolate_poses};
 use super::inbetween::untracked_traces;
+use super::shots::Shots;
 
 /// The solution after the joints of `actor_id` on `frame` changed, or None where a full
 /// solve is needed (the actor was not fitted before, or the key-frame does not fit alone).
@@ -75,7 +76,7 @@ pub fn refit_edited_keyframe(
         .min();
     let first = before.unwrap_or(0) as usize;
     let last = after.map_or(frame_count, |f| f + 1).min(frame_count) as usize;
-    let poses = interpolate_poses(&actor.fit, frame_count);
+    let poses = interpolate_poses(&actor.fit, &Shots::of_project(project, frame_count));
     let traces = untracked_traces(&actor.fit, project, actor_id, frame_count);
     if actor.poses.len() != poses.len() || actor.traces.len() != traces.len() {
         actor.poses = poses;

@@ -7,6 +7,7 @@ pub mod actors;
 pub mod cameras;
 pub mod inbetween;
 pub mod incremental;
+pub mod shots;
 pub mod tracking;
 
 use thiserror::Error;

@@ -86,6 +86,11 @@ pub struct VideoInfo {
     /// video.
     #[serde(default, skip_serializing_if = "is_false")]
     pub field_rate: bool,
+    /// Optional (an addition to version 1): the shot cuts of an edited clip, as the first
+    /// frame of every shot after the first, increasing. Nothing is interpolated or tracked
+    /// across a cut, and a static camera is calibrated per shot.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub shot_cuts: Vec<u64>,
     /// Fields this version does not know.
     #[serde(flatten)]
     pub extra: ExtraFields,
@@ -261,6 +266,7 @@ impl Project {
                 fps: Some(fps),
                 frame_count: Some(frame_count),
                 field_rate: false,
+                shot_cuts: Vec::new(),
                 extra: ExtraFields::new(),
             }),
             camera: CameraSettings::default(),
@@ -291,6 +297,11 @@ impl Project {
     /// The video file named by the project, if any.
     pub fn video_path(&self) -> Option<&str> {
         self.video.as_ref().and_then(|video| video.path.as_deref())
+    }
+
+    /// The shot cuts (`video.shot_cuts`): the first frames of the shots after the first.
+    pub fn shot_cuts(&self) -> &[u64] {
+        self.video.as_ref().map_or(&[], |video| &video.shot_cuts)
     }
 
     /// Whether an interlaced video is worked at field rate (`video.field_rate`).

@@ -242,6 +242,34 @@ impl Checker<'_> {
         if video.frame_count == Some(0) {
             return Err(self.at("video.frame_count", "0: a clip has at least one frame"));
         }
+        let mut previous = 0;
+        for (index, &cut) in video.shot_cuts.iter().enumerate() {
+            let field = format!("video.shot_cuts[{index}]");
+            if cut == 0 {
+                return Err(self.at(
+                    field,
+                    "0: a cut is the first frame of a new shot, and frame 0 begins the first",
+                ));
+            }
+            if cut <= previous {
+                return Err(self.at(
+                    field,
+                    format!("{cut} after {previous}: the cuts must be increasing"),
+                ));
+            }
+            if let Some(frame_count) = video.frame_count
+                && cut >= frame_count
+            {
+                return Err(self.at(
+                    field,
+                    format!(
+                        "{cut} is past the end of the clip ({frame_count} frames: 0 to {})",
+                        frame_count - 1
+                    ),
+                ));
+            }
+            previous = cut;
+        }
         Ok(())
     }
 
@@ -995,6 +1023,30 @@ mod tests {
             document["video"]["path"] = json!("");
         });
         assert_error(&error, None, "video.path", &["empty"]);
+    }
+
+    #[test]
+    fn shot_cuts_must_be_increasing_frames_inside_the_clip() {
+        // The spec example's clip has 250 frames.
+        for (cuts, field, words) in [
+            (json!([0]), "video.shot_cuts[0]", "frame 0 begins the first"),
+            (json!([50, 50]), "video.shot_cuts[1]", "must be increasing"),
+            (json!([90, 40]), "video.shot_cuts[1]", "40 after 90"),
+            (
+                json!([10, 250]),
+                "video.shot_cuts[1]",
+                "past the end of the clip",
+            ),
+        ] {
+            let error = error_after(spec_example(), |document| {
+                document["video"]["shot_cuts"] = cuts;
+            });
+            assert_error(&error, None, field, &[words]);
+        }
+        let mut document = spec_example();
+        document["video"]["shot_cuts"] = json!([1, 120, 249]);
+        let project = parse(&document.to_string()).unwrap();
+        assert_eq!(project.shot_cuts(), [1, 120, 249]);
     }
 
     #[test]

@@ -7,6 +7,7 @@
 //! out as 8-bit RGBA, upright (the stream's rotation applied).
 
 pub mod cache;
+pub mod cut_detection;
 pub mod decoder;
 pub mod encoder;
 pub mod images;
