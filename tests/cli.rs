@@ -114,6 +114,7 @@ fn looking_down_turned(tilt_deg: f64, yaw_deg: f64) -> PinholeCamera {
             principal_point: principal_point(),
             rotation,
             translation: -(rotation * centre.coords),
+            pixel_aspect: 1.0,
         };
     }
     let reach = 8.0 * tilt_deg.to_radians().tan();
@@ -435,6 +436,7 @@ fn camera_of(entry: &Value) -> PinholeCamera {
             number(&translation[1], "translation_m"),
             number(&translation[2], "translation_m"),
         ),
+        pixel_aspect: entry["pixel_aspect"].as_f64().unwrap_or(1.0),
     }
 }
 
@@ -1396,4 +1398,117 @@ fn each_shot_has_its_own_cameras_and_nothing_crosses_a_cut() {
         "{}",
         outcome.describe()
     );
+}
+
+/// `video.pixel_aspect` (non-square pixels, as SD broadcast stores them): the floor corners
+/// are clicked in stored pixels, the camera is calibrated in square ones and given back with
+/// its pixel aspect (cameras JSON `pixel_aspect`, `focal_px_x`); it reprojects the clicks and
+/// sits where the true camera is. Taken for square, the same clicks put it far from there.
+#[test]
+fn non_square_pixels_are_honoured_in_calibration() {
+    let aspect = 64.0 / 45.0; // 16:9 PAL
+    // The true camera in square pixels: the stored image is WIDTH / aspect pixels wide, the
+    // principal point at its centre.
+    let stored_width = (f64::from(WIDTH) / aspect).round();
+    let square_truth = PinholeCamera::looking_at(
+        1400.0,
+        Point2::new(stored_width * aspect / 2.0, f64::from(HEIGHT) / 2.0),
+        Point3::new(-3.0, -6.0, 5.0),
+        Point3::new(2.0, 1.5, 0.0),
+    )
+    .unwrap();
+    let stored_corners: Vec<[f64; 2]> = corners_seen_by(&square_truth)
+        .iter()
+        .map(|c| [c[0] / aspect, c[1]])
+        .collect();
+    let mut document = project_with_keyframes(
+        Motion::Static,
+        vec![keyframe(0, &stored_corners), keyframe(40, &stored_corners)],
+    );
+    document["video"]["width"] = json!(stored_width as u32);
+    document["video"]["pixel_aspect"] = json!(aspect);
+    let cameras = assert_solves(&run_solve(&to_text(&document)));
+    let entry = &cameras["frames"][0];
+    assert!((number(&entry["pixel_aspect"], "pixel_aspect") - aspect).abs() < 1e-12);
+    let camera = camera_of(entry);
+    assert!((number(&entry["focal_px_x"], "focal_px_x") - camera.fx()).abs() < 1e-9);
+    assert!((camera.fy() - 1400.0).abs() < 0.1, "fy {}", camera.fy());
+    assert!(
+        (camera.fx() - 1400.0 / aspect).abs() < 0.1,
+        "fx {}",
+        camera.fx()
+    );
+    let centre_error = (camera.centre_in_world() - square_truth.centre_in_world()).norm();
+    assert!(centre_error < CENTRE_TOLERANCE_M, "{centre_error} m");
+    for (corner, clicked) in floor_corners_in_world().iter().zip(&stored_corners) {
+        let pixel = camera.project(corner).unwrap();
+        assert!((pixel - Point2::new(clicked[0], clicked[1])).norm() < 0.05);
+    }
+    // The same clicks taken for square pixels: another camera, far from the truth.
+    document["video"]
+        .as_object_mut()
+        .unwrap()
+        .remove("pixel_aspect");
+    let cameras = assert_solves(&run_solve(&to_text(&document)));
+    assert!(cameras["frames"][0].get("pixel_aspect").is_none());
+    let square = camera_of(&cameras["frames"][0]);
+    let wrong = (square.centre_in_world() - square_truth.centre_in_world()).norm();
+    assert!(
+        wrong > 0.3,
+        "square pixels put the camera only {wrong} m off"
+    );
+}
+
+/// The demo squeezed horizontally into pixels 64/45 times as wide as high (every click and
+/// corner x divided by the aspect, `video.pixel_aspect` said) is the same scene: its joints
+/// come out where the square-pixel demo's do.
+#[test]
+fn a_clip_of_non_square_pixels_solves_as_its_square_equivalent() {
+    let scratch = tempfile::TempDir::new().unwrap();
+    let mut square: Value = serde_json::from_slice(&fs::read(demo_project()).unwrap()).unwrap();
+    square["video"] = json!({ "width": 1080, "height": 1920, "fps": 60.0, "frame_count": 100 });
+    let aspect = 64.0 / 45.0;
+    let mut squeezed = square.clone();
+    squeezed["video"]["width"] = json!(759);
+    squeezed["video"]["pixel_aspect"] = json!(aspect);
+    squeezed["camera"]["principal_point"] = json!([540.0 / aspect, 960.0]);
+    for keyframe in squeezed["keyframes"].as_array_mut().unwrap() {
+        let floor = keyframe.get_mut("floor").and_then(Value::as_array_mut);
+        for mark in floor.into_iter().flatten() {
+            for corner in mark["corners_px"].as_array_mut().unwrap() {
+                corner[0] = json!(corner[0].as_f64().unwrap() / aspect);
+            }
+        }
+        let actors = keyframe.get_mut("actors").and_then(Value::as_object_mut);
+        for marks in actors.into_iter().flat_map(|a| a.values_mut()) {
+            for joint in marks["joints"].as_object_mut().unwrap().values_mut() {
+                joint["px"][0] = json!(joint["px"][0].as_f64().unwrap() / aspect);
+            }
+        }
+    }
+    let positions = |document: &Value, name: &str| -> Vec<[f64; 3]> {
+        let path = scratch.path().join(name);
+        fs::write(&path, serde_json::to_vec_pretty(document).unwrap()).unwrap();
+        let (ok, stderr, rows) = solve_with_origins(&path, &[]);
+        assert!(ok, "{stderr}");
+        rows[1..]
+            .iter()
+            .map(|r| [3, 4, 5].map(|c| r[c].parse::<f64>().unwrap()))
+            .collect()
+    };
+    let (a, b) = (
+        positions(&square, "square.mocap.json"),
+        positions(&squeezed, "squeezed.mocap.json"),
+    );
+    assert_eq!(a.len(), 100 * 19);
+    let distances: Vec<f64> = a
+        .iter()
+        .zip(&b)
+        .map(|(p, q)| {
+            ((p[0] - q[0]).powi(2) + (p[1] - q[1]).powi(2) + (p[2] - q[2]).powi(2)).sqrt()
+        })
+        .collect();
+    let mean = distances.iter().sum::<f64>() / distances.len() as f64;
+    let max = distances.iter().copied().fold(0.0, f64::max);
+    assert!(mean < 0.01 && max < 0.05, "mean {mean} m, max {max} m");
 }

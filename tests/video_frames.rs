@@ -346,3 +346,25 @@ fn a_truncated_file_keeps_its_decodable_frames_and_bad_files_say_so() {
         "{error}"
     );
 }
+
+/// The stream's sample aspect ratio is read (SD broadcast: 720 × 576 stored for 4:3 or 16:9).
+#[test]
+fn the_sample_aspect_ratio_is_read() {
+    let dir = tempfile::tempdir().unwrap();
+    for (name, codec, sar, expected) in [
+        ("pal43.mpg", "mpeg2video", "16/15", 16.0 / 15.0),
+        ("pal169.mp4", "libx264", "64/45", 64.0 / 45.0),
+        ("square.mp4", "libx264", "1", 1.0),
+    ] {
+        let clip = dir.path().join(name);
+        make_clip(
+            &clip,
+            "testsrc2=size=720x576:rate=25",
+            5,
+            &["-vf", &format!("setsar={sar}"), "-c:v", codec],
+        );
+        let decoder = VideoDecoder::open(&clip).unwrap();
+        let found = decoder.info().sample_aspect_ratio;
+        assert!((found - expected).abs() < 1e-6, "{name}: {found}");
+    }
+}

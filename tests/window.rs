@@ -22,6 +22,7 @@ const CLIP: ClipInfo = ClipInfo {
     height: 1080,
     fps: 30.0,
     frame_count: 60,
+    pixel_aspect: 1.0,
 };
 
 fn camera() -> PinholeCamera {

@@ -1195,6 +1195,11 @@ impl AnnotatorApp {
                         height: info.height,
                         fps: info.fps,
                         frame_count: info.frame_count,
+                        pixel_aspect: self
+                            .doc
+                            .as_ref()
+                            .and_then(|d| d.project.pixel_aspect())
+                            .unwrap_or(info.sample_aspect_ratio),
                     };
                     let codec = if info.interlaced {
                         format!("{}, interlaced: deinterlaced by bwdif", info.codec)
@@ -1251,8 +1256,13 @@ impl AnnotatorApp {
                 v.fps = Some(clip.fps);
                 v.frame_count = Some(clip.frame_count);
             }
+            let pixels = if (clip.pixel_aspect - 1.0).abs() > 1e-6 {
+                format!(", pixels {:.3} times as wide as high", clip.pixel_aspect)
+            } else {
+                String::new()
+            };
             self.status = format!(
-                "{}×{}, {:.2} fps, {} frames ({codec}).",
+                "{}×{}{pixels}, {:.2} fps, {} frames ({codec}).",
                 clip.width, clip.height, clip.fps, clip.frame_count
             );
         }
@@ -1400,8 +1410,10 @@ impl AnnotatorApp {
         let image = self
             .clip
             .map_or([1920.0, 1080.0], |c| [c.width as f32, c.height as f32]);
-        self.view
-            .unwrap_or_else(|| ViewTransform::fit(image, [rect.width(), rect.height()]))
+        self.view.unwrap_or_else(|| {
+            let aspect = self.clip.map_or(1.0, |c| c.pixel_aspect as f32);
+            ViewTransform::fit_with_aspect(image, aspect, [rect.width(), rect.height()])
+        })
     }
 
     fn write_stats(&self) {
@@ -2086,10 +2098,7 @@ impl AnnotatorApp {
         );
         let scene = ViewScene {
             viewport_px: [physical[0] as f32, physical[1] as f32],
-            transform: ViewTransform {
-                scale: 1.0,
-                offset: [0.0, 0.0],
-            },
+            transform: ViewTransform::identity(),
             image_px: [physical[0] as f32, physical[1] as f32],
             frame: None,
             background: [0.1, 0.11, 0.13, 1.0],

@@ -162,9 +162,11 @@ fn observation_residuals(
         let Some(observed) = observed else { continue };
         let p = camera.point_in_camera(&joints[i]);
         let z = p.z.max(0.05);
-        let u = camera.focal_px * p.x / z + camera.principal_point.x;
-        let v = camera.focal_px * p.y / z + camera.principal_point.y;
-        out[2 * i] = (u - observed.point_in_image.x) / observed.sigma_px;
+        let u = camera.fx() * p.x / z + camera.principal_point.x;
+        let v = camera.fy() * p.y / z + camera.principal_point.y;
+        // In square pixels (x times the pixel aspect): the user clicks on the frame shown
+        // at its true shape, so the click noise is the same across as down.
+        out[2 * i] = (u - observed.point_in_image.x) * camera.pixel_aspect / observed.sigma_px;
         out[2 * i + 1] = (v - observed.point_in_image.y) / observed.sigma_px;
         // Depth hint against the parent joint, with a 2 cm margin.
         if let (Some(order), Some(bone)) = (observed.depth, Bone::ending_at(Joint::ALL[i])) {
@@ -339,15 +341,19 @@ fn observation_block(
         } else {
             (0.05, false)
         };
-        let scale = camera.focal_px / (z * observed.sigma_px);
+        // (Residuals in square pixels: fx times the pixel aspect is fy.)
+        let (scale_u, scale_v) = (
+            camera.fx() * camera.pixel_aspect / (z * observed.sigma_px),
+            camera.fy() / (z * observed.sigma_px),
+        );
         // du/dp_world and dv/dp_world.
         let (du, dv) = if z_free {
             (
-                (row_x - row_z * (p.x / z)) * scale,
-                (row_y - row_z * (p.y / z)) * scale,
+                (row_x - row_z * (p.x / z)) * scale_u,
+                (row_y - row_z * (p.y / z)) * scale_v,
             )
         } else {
-            (row_x * scale, row_y * scale)
+            (row_x * scale_u, row_y * scale_v)
         };
         for parameter in 0..k {
             let d = d_of(i, parameter);
@@ -687,12 +693,16 @@ fn trunk_candidates(
     for (joint, point) in trunk_model(lengths) {
         if let Some(observed) = &observations.joints[joint.index()] {
             model.push(point);
-            image.push(observed.point_in_image);
+            // EPnP works in square pixels.
+            let mut in_square_pixels = observed.point_in_image;
+            in_square_pixels.x *= camera.pixel_aspect;
+            image.push(in_square_pixels);
         }
     }
+    let square = camera.in_square_pixels();
     let intrinsics = PnpIntrinsics {
-        focal_px: camera.focal_px,
-        principal_point: camera.principal_point,
+        focal_px: square.focal_px,
+        principal_point: square.principal_point,
     };
     let Ok(solution) = solve_pnp(&model, &image, &intrinsics) else {
         return Vec::new();

@@ -1,6 +1,9 @@
 //! The cameras JSON of `solve --cameras` (spec "Outputs of solve"): one entry per frame with
 //! the focal length, principal point, row-major `rotation` and `translation_m` that map
-//! world to camera, and where the camera came from.
+//! world to camera, and where the camera came from. Non-square pixels (the project's or the
+//! video's pixel aspect ≠ 1) add two optional fields: `pixel_aspect` (width / height of a
+//! pixel) and `focal_px_x` (fx); `focal_px` is then fy, the focal length in pixels of the
+//! image's height.
 
 use serde::Serialize;
 
@@ -15,6 +18,10 @@ struct CamerasFile<'a> {
 struct CameraEntry<'a> {
     frame: u64,
     focal_px: f64,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    focal_px_x: Option<f64>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pixel_aspect: Option<f64>,
     principal_point: [f64; 2],
     rotation: [[f64; 3]; 3],
     translation_m: [f64; 3],
@@ -27,9 +34,12 @@ pub fn cameras_json(cameras: &[FrameCamera]) -> Result<String, serde_json::Error
         .iter()
         .map(|c| {
             let m = c.camera.rotation.matrix();
+            let square = c.camera.pixel_aspect == 1.0;
             CameraEntry {
                 frame: c.frame,
                 focal_px: c.camera.focal_px,
+                focal_px_x: (!square).then(|| c.camera.fx()),
+                pixel_aspect: (!square).then_some(c.camera.pixel_aspect),
                 principal_point: [c.camera.principal_point.x, c.camera.principal_point.y],
                 rotation: [
                     [m[(0, 0)], m[(0, 1)], m[(0, 2)]],

@@ -57,7 +57,13 @@ pub fn write_overlay_video(
     };
     let mut renderer = OffscreenRenderer::new()?;
     let partial = partial_path(path);
-    let mut encoder = VideoEncoder::create(&partial, clip.width, clip.height, clip.fps)?;
+    let mut encoder = VideoEncoder::create(
+        &partial,
+        clip.width,
+        clip.height,
+        clip.fps,
+        clip.pixel_aspect,
+    )?;
     let style = OverlayStyle::default();
     let image = [clip.width as f32, clip.height as f32];
     let result = (|| {
@@ -69,10 +75,7 @@ pub fn write_overlay_video(
             };
             let scene = ViewScene {
                 viewport_px: image,
-                transform: ViewTransform {
-                    scale: 1.0,
-                    offset: [0.0, 0.0],
-                },
+                transform: ViewTransform::identity(),
                 image_px: image,
                 frame: picture.map(|p: Arc<_>| (frame, p)),
                 background: [0.08, 0.08, 0.09, 1.0],

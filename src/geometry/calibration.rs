@@ -238,6 +238,7 @@ pub fn closed_form_camera(
         principal_point: pp,
         rotation,
         translation,
+        pixel_aspect: 1.0,
     })
 }
 
@@ -273,6 +274,7 @@ impl CameraParameters {
             principal_point: fixed.principal_point,
             rotation,
             translation: -(rotation * centre),
+            pixel_aspect: 1.0,
         }
     }
 }

@@ -1,13 +1,19 @@
 //! The pinhole camera of the spec's conventions (OpenCV): `x_cam = R · X_world + t`, the
 //! camera looks along +z_cam with x_cam right and y_cam down, and a point projects to
-//! `(f·x/z + cx, f·y/z + cy)` pixels. Square pixels, no skew, no lens distortion (version 1).
+//! `(fx·x/z + cx, fy·y/z + cy)` pixels. No skew, no lens distortion (version 1). Pixels are
+//! square unless the video's sample aspect ratio says otherwise (SD broadcast: 720 × 576
+//! stored for a 4:3 or 16:9 picture): a pixel `pixel_aspect` times as wide as it is high has
+//! `fy = focal_px` and `fx = focal_px / pixel_aspect`. [`PinholeCamera::in_square_pixels`]
+//! and [`PinholeCamera::from_square_pixels`] move a camera between the stored pixels and the
+//! square pixels (x scaled by the aspect) that the square-pixel solvers (calibration, EPnP)
+//! work in.
 
 use nalgebra::{Matrix3, Point2, Point3, Rotation3, Vector3};
 
 /// Intrinsics and pose of one camera in one frame.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct PinholeCamera {
-    /// Focal length in pixels (fx = fy).
+    /// Focal length in pixels of the image's height: fy (fx = fy / pixel_aspect).
     pub focal_px: f64,
     /// Principal point in pixels.
     pub principal_point: Point2<f64>,
@@ -15,6 +21,8 @@ pub struct PinholeCamera {
     pub rotation: Rotation3<f64>,
     /// Translation of `camera_from_world`, in metres: the world origin in camera coordinates.
     pub translation: Vector3<f64>,
+    /// Width / height of one pixel: 1 for square pixels.
+    pub pixel_aspect: f64,
 }
 
 impl PinholeCamera {
@@ -40,12 +48,50 @@ impl PinholeCamera {
             principal_point,
             rotation,
             translation,
+            pixel_aspect: 1.0,
         })
+    }
+
+    /// The horizontal focal length in pixels.
+    pub fn fx(&self) -> f64 {
+        self.focal_px / self.pixel_aspect
+    }
+
+    /// The vertical focal length in pixels.
+    pub fn fy(&self) -> f64 {
+        self.focal_px
+    }
+
+    /// The same camera seen in square pixels (image x multiplied by the pixel aspect).
+    pub fn in_square_pixels(&self) -> PinholeCamera {
+        PinholeCamera {
+            principal_point: Point2::new(
+                self.principal_point.x * self.pixel_aspect,
+                self.principal_point.y,
+            ),
+            pixel_aspect: 1.0,
+            ..*self
+        }
+    }
+
+    /// A camera found in square pixels, for an image whose pixels are `pixel_aspect` times
+    /// as wide as high.
+    pub fn from_square_pixels(square: &PinholeCamera, pixel_aspect: f64) -> PinholeCamera {
+        PinholeCamera {
+            principal_point: Point2::new(
+                square.principal_point.x / pixel_aspect,
+                square.principal_point.y,
+            ),
+            pixel_aspect,
+            ..*square
+        }
     }
 
     /// The intrinsic matrix K.
     pub fn intrinsics(&self) -> Matrix3<f64> {
-        intrinsics_matrix(self.focal_px, self.principal_point)
+        let mut k = intrinsics_matrix(self.focal_px, self.principal_point);
+        k[(0, 0)] = self.fx();
+        k
     }
 
     /// A world point in camera coordinates.
@@ -76,16 +122,16 @@ impl PinholeCamera {
     pub fn project_camera_point(&self, point_in_camera: &Point3<f64>) -> Point2<f64> {
         let p = point_in_camera;
         Point2::new(
-            self.focal_px * p.x / p.z + self.principal_point.x,
-            self.focal_px * p.y / p.z + self.principal_point.y,
+            self.fx() * p.x / p.z + self.principal_point.x,
+            self.fy() * p.y / p.z + self.principal_point.y,
         )
     }
 
     /// The ray through a pixel, as a unit direction in world coordinates.
     pub fn ray_in_world(&self, point_in_image: &Point2<f64>) -> Vector3<f64> {
         let direction_in_camera = Vector3::new(
-            (point_in_image.x - self.principal_point.x) / self.focal_px,
-            (point_in_image.y - self.principal_point.y) / self.focal_px,
+            (point_in_image.x - self.principal_point.x) / self.fx(),
+            (point_in_image.y - self.principal_point.y) / self.fy(),
             1.0,
         );
         (self.rotation.inverse() * direction_in_camera).normalize()
@@ -94,6 +140,8 @@ impl PinholeCamera {
     /// Whether every number of the camera is finite.
     pub fn is_finite(&self) -> bool {
         self.focal_px.is_finite()
+            && self.pixel_aspect.is_finite()
+            && self.pixel_aspect > 0.0
             && self.principal_point.iter().all(|v| v.is_finite())
             && self.rotation.matrix().iter().all(|v| v.is_finite())
             && self.translation.iter().all(|v| v.is_finite())
@@ -118,6 +166,37 @@ pub fn intrinsics_matrix(focal_px: f64, principal_point: Point2<f64>) -> Matrix3
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn non_square_pixels_scale_image_x_and_convert_both_ways() {
+        let square = PinholeCamera::looking_at(
+            1200.0,
+            Point2::new(512.0, 288.0),
+            Point3::new(-3.0, -6.0, 5.0),
+            Point3::new(2.0, 1.5, 0.0),
+        )
+        .unwrap();
+        let aspect = 64.0 / 45.0;
+        let stored = PinholeCamera::from_square_pixels(&square, aspect);
+        assert_eq!(stored.pixel_aspect, aspect);
+        assert!((stored.fx() - 1200.0 / aspect).abs() < 1e-9 && stored.fy() == 1200.0);
+        for point in [Point3::new(0.0, 0.0, 0.0), Point3::new(1.0, 2.0, 1.5)] {
+            let in_square = square.project(&point).unwrap();
+            let in_stored = stored.project(&point).unwrap();
+            assert!((in_stored.x * aspect - in_square.x).abs() < 1e-9);
+            assert!((in_stored.y - in_square.y).abs() < 1e-9);
+            // The ray through the stored pixel goes back through the point.
+            let ray = stored.ray_in_world(&in_stored);
+            let towards = (point - stored.centre_in_world()).normalize();
+            assert!((ray - towards).norm() < 1e-9);
+            let k = stored.intrinsics();
+            let p = k * stored.point_in_camera(&point).coords;
+            assert!((p.x / p.z - in_stored.x).abs() < 1e-9);
+        }
+        let back = stored.in_square_pixels();
+        assert!((back.principal_point - square.principal_point).norm() < 1e-9);
+        assert_eq!(back.pixel_aspect, 1.0);
+    }
 
     #[test]
     fn looking_at_puts_the_target_on_the_principal_point_and_up_upwards() {

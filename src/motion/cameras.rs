@@ -97,12 +97,24 @@ pub fn floor_views(project: &Project) -> Vec<FloorView> {
 
 /// Calibrates the project's camera and gives one camera per frame of the clip.
 pub fn solve_cameras(project: &Project, clip: &ClipInfo) -> Result<Vec<FrameCamera>, SolveError> {
+    // The calibration works in square pixels: image x times the pixel aspect, and back.
+    let aspect = if clip.pixel_aspect.is_finite() && clip.pixel_aspect > 0.0 {
+        clip.pixel_aspect
+    } else {
+        1.0
+    };
     let pp = project.principal_point(clip);
     let intrinsics = Intrinsics {
-        principal_point: Point2::new(pp[0], pp[1]),
+        principal_point: Point2::new(pp[0] * aspect, pp[1]),
         known_focal_px: project.camera.focal_px,
     };
-    let views = floor_views(project);
+    let mut views = floor_views(project);
+    for view in &mut views {
+        for point in &mut view.points_in_image {
+            point.x *= aspect;
+        }
+    }
+    let stored_pixels = |square: PinholeCamera| PinholeCamera::from_square_pixels(&square, aspect);
     let at_fault = |error: CalibrationError| SolveError::Calibration { source: error };
     let shots = Shots::of_project(project, clip.frame_count);
     match project.camera.motion {
@@ -117,7 +129,9 @@ pub fn solve_cameras(project: &Project, clip: &ClipInfo) -> Result<Vec<FrameCame
                     .cloned()
                     .collect();
                 if !in_shot.is_empty() {
-                    *camera = Some(calibrate_static(&in_shot, &intrinsics).map_err(at_fault)?);
+                    *camera = Some(stored_pixels(
+                        calibrate_static(&in_shot, &intrinsics).map_err(at_fault)?,
+                    ));
                 }
             }
             if per_shot.iter().all(Option::is_none) {
@@ -158,8 +172,11 @@ pub fn solve_cameras(project: &Project, clip: &ClipInfo) -> Result<Vec<FrameCame
             }
             let cameras = calibrate_moving(&views, &intrinsics, &MovingCameraPriors::default())
                 .map_err(at_fault)?;
-            let keyed: Vec<(u64, PinholeCamera)> =
-                views.iter().map(|v| v.frame).zip(cameras).collect();
+            let keyed: Vec<(u64, PinholeCamera)> = views
+                .iter()
+                .map(|v| v.frame)
+                .zip(cameras.into_iter().map(stored_pixels))
+                .collect();
             Ok(interpolate_cameras(&keyed, &shots))
         }
     }
@@ -203,5 +220,6 @@ pub fn interpolate_camera(a: &PinholeCamera, b: &PinholeCamera, s: f64) -> Pinho
         principal_point: a.principal_point + (b.principal_point - a.principal_point) * s,
         rotation,
         translation: -(rotation * centre),
+        pixel_aspect: a.pixel_aspect,
     }
 }

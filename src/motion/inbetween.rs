@@ -666,8 +666,9 @@ fn shift_trunk_to_targets(
             continue;
         };
         let depth = camera.point_in_camera(&joints[joint.index()]).z;
-        let delta = (target - now) * (depth / camera.focal_px);
-        shift += camera.rotation.inverse() * Vector3::new(delta.x, delta.y, 0.0);
+        let delta = target - now;
+        let (dx, dy) = (delta.x * depth / camera.fx(), delta.y * depth / camera.fy());
+        shift += camera.rotation.inverse() * Vector3::new(dx, dy, 0.0);
         count += 1.0;
     }
     if count > 0.0 {

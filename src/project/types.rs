@@ -91,6 +91,12 @@ pub struct VideoInfo {
     /// across a cut, and a static camera is calibrated per shot.
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub shot_cuts: Vec<u64>,
+    /// Optional (an addition to version 1): width / height of one stored pixel. Absent: the
+    /// video's sample aspect ratio (1 without a video). SD broadcast stores 720 × 576 for a
+    /// 4:3 picture (16:15) or a 16:9 one (64:45); a wrong flag in the file is overridden
+    /// here. Pixel coordinates stay those of the stored image.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub pixel_aspect: Option<f64>,
     /// Fields this version does not know.
     #[serde(flatten)]
     pub extra: ExtraFields,
@@ -250,6 +256,8 @@ pub struct ClipInfo {
     pub fps: f64,
     /// Number of frames.
     pub frame_count: u64,
+    /// Width / height of one pixel (1: square).
+    pub pixel_aspect: f64,
 }
 
 impl Project {
@@ -267,6 +275,7 @@ impl Project {
                 frame_count: Some(frame_count),
                 field_rate: false,
                 shot_cuts: Vec::new(),
+                pixel_aspect: None,
                 extra: ExtraFields::new(),
             }),
             camera: CameraSettings::default(),
@@ -304,6 +313,11 @@ impl Project {
         self.video.as_ref().map_or(&[], |video| &video.shot_cuts)
     }
 
+    /// The pixel aspect the project writes (`video.pixel_aspect`), if it does.
+    pub fn pixel_aspect(&self) -> Option<f64> {
+        self.video.as_ref().and_then(|video| video.pixel_aspect)
+    }
+
     /// Whether an interlaced video is worked at field rate (`video.field_rate`).
     pub fn field_rate(&self) -> bool {
         self.video.as_ref().is_some_and(|video| video.field_rate)
@@ -326,6 +340,7 @@ impl Project {
                 height,
                 fps,
                 frame_count,
+                pixel_aspect: self.pixel_aspect().unwrap_or(1.0),
             });
         }
         let missing = video_fields_missing(video);
@@ -500,7 +515,8 @@ mod tests {
                 width: 1920,
                 height: 1080,
                 fps: 25.0,
-                frame_count: 250
+                frame_count: 250,
+                pixel_aspect: 1.0,
             }
         );
         assert_eq!(project.principal_point(&clip), [960.0, 540.0]);

@@ -242,6 +242,17 @@ impl Checker<'_> {
         if video.frame_count == Some(0) {
             return Err(self.at("video.frame_count", "0: a clip has at least one frame"));
         }
+        if let Some(aspect) = video.pixel_aspect
+            && !(aspect.is_finite() && (0.25..=4.0).contains(&aspect))
+        {
+            return Err(self.at(
+                "video.pixel_aspect",
+                format!(
+                    "{aspect:?} is not a pixel aspect (width / height of a pixel, 0.25 to 4: \
+                     16/15 ≈ 1.067 for 4:3 PAL, 64/45 ≈ 1.422 for 16:9 PAL, 1 for square)"
+                ),
+            ));
+        }
         let mut previous = 0;
         for (index, &cut) in video.shot_cuts.iter().enumerate() {
             let field = format!("video.shot_cuts[{index}]");
@@ -1012,6 +1023,8 @@ mod tests {
             ("width", json!(70000), "not an image size"),
             ("height", json!(0), "not an image size"),
             ("frame_count", json!(0), "at least one frame"),
+            ("pixel_aspect", json!(0.0), "not a pixel aspect"),
+            ("pixel_aspect", json!(9.0), "not a pixel aspect"),
         ];
         for (field, value, words) in cases {
             let error = error_after(spec_example(), |document| {

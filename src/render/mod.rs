@@ -20,52 +20,86 @@ use crate::video::RgbaFrame;
 
 pub use scene::{Primitive, Shape};
 
-/// Image pixels → viewport pixels: `p · scale + offset`.
+/// Image pixels → viewport pixels: `(x · scale · pixel_aspect, y · scale) + offset`. The
+/// pixel aspect (width / height of a stored pixel, the video's sample aspect ratio) shows a
+/// non-square-pixel frame (SD broadcast) at its true shape; clicks map back to stored pixels.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct ViewTransform {
     pub scale: f32,
     pub offset: [f32; 2],
+    pub pixel_aspect: f32,
 }
 
 impl ViewTransform {
-    /// The whole image, centred and as large as fits in the viewport.
+    /// Image pixels are viewport pixels.
+    pub fn identity() -> ViewTransform {
+        ViewTransform {
+            scale: 1.0,
+            offset: [0.0, 0.0],
+            pixel_aspect: 1.0,
+        }
+    }
+
+    /// The whole image (of square pixels), centred and as large as fits in the viewport.
     pub fn fit(image_px: [f32; 2], viewport_px: [f32; 2]) -> ViewTransform {
-        let scale = (viewport_px[0] / image_px[0].max(1.0))
+        ViewTransform::fit_with_aspect(image_px, 1.0, viewport_px)
+    }
+
+    /// The whole image of pixels `pixel_aspect` times as wide as high, centred and as large
+    /// as fits in the viewport.
+    pub fn fit_with_aspect(
+        image_px: [f32; 2],
+        pixel_aspect: f32,
+        viewport_px: [f32; 2],
+    ) -> ViewTransform {
+        let pixel_aspect = if pixel_aspect.is_finite() && pixel_aspect > 0.0 {
+            pixel_aspect
+        } else {
+            1.0
+        };
+        let shown_width = image_px[0] * pixel_aspect;
+        let scale = (viewport_px[0] / shown_width.max(1.0))
             .min(viewport_px[1] / image_px[1].max(1.0))
             .max(1e-6);
         ViewTransform {
             scale,
             offset: [
-                0.5 * (viewport_px[0] - image_px[0] * scale),
+                0.5 * (viewport_px[0] - shown_width * scale),
                 0.5 * (viewport_px[1] - image_px[1] * scale),
             ],
+            pixel_aspect,
         }
     }
 
+    /// The scale of image x and of image y.
+    pub fn scales(&self) -> [f32; 2] {
+        [self.scale * self.pixel_aspect, self.scale]
+    }
+
     pub fn image_to_viewport(&self, p: [f32; 2]) -> [f32; 2] {
-        [
-            p[0] * self.scale + self.offset[0],
-            p[1] * self.scale + self.offset[1],
-        ]
+        let [sx, sy] = self.scales();
+        [p[0] * sx + self.offset[0], p[1] * sy + self.offset[1]]
     }
 
     pub fn viewport_to_image(&self, p: [f32; 2]) -> [f32; 2] {
-        [
-            (p[0] - self.offset[0]) / self.scale,
-            (p[1] - self.offset[1]) / self.scale,
-        ]
+        let [sx, sy] = self.scales();
+        [(p[0] - self.offset[0]) / sx, (p[1] - self.offset[1]) / sy]
     }
 
     /// Zooms by `factor` keeping the image point under `viewport_point` in place.
     pub fn zoomed_about(&self, viewport_point: [f32; 2], factor: f32) -> ViewTransform {
         let fixed = self.viewport_to_image(viewport_point);
-        let scale = (self.scale * factor).clamp(1e-3, 1e3);
+        let zoomed = ViewTransform {
+            scale: (self.scale * factor).clamp(1e-3, 1e3),
+            ..*self
+        };
+        let [sx, sy] = zoomed.scales();
         ViewTransform {
-            scale,
             offset: [
-                viewport_point[0] - fixed[0] * scale,
-                viewport_point[1] - fixed[1] * scale,
+                viewport_point[0] - fixed[0] * sx,
+                viewport_point[1] - fixed[1] * sy,
             ],
+            ..zoomed
         }
     }
 
@@ -77,6 +111,7 @@ impl ViewTransform {
                 self.offset[0] * pixels_per_point,
                 self.offset[1] * pixels_per_point,
             ],
+            pixel_aspect: self.pixel_aspect,
         }
     }
 }
@@ -306,9 +341,10 @@ impl ViewRenderer {
                 count: 0,
             }
         });
+        let [scale_x, scale_y] = scene.transform.scales();
         let uniforms: [f32; 8] = [
-            scene.transform.scale,
-            scene.transform.scale,
+            scale_x,
+            scale_y,
             scene.transform.offset[0],
             scene.transform.offset[1],
             scene.viewport_px[0].max(1.0),
@@ -421,5 +457,25 @@ impl ViewRenderer {
             pass.set_vertex_buffer(0, view.instances.slice(..));
             pass.draw(0..6, 0..view.count);
         }
+    }
+}
+
+#[cfg(test)]
+mod view_transform_tests {
+    use super::ViewTransform;
+
+    #[test]
+    fn non_square_pixels_are_shown_at_their_shape_and_clicks_map_back() {
+        // 720 × 576 stored for 16:9: shown 1024 × 576.
+        let t = ViewTransform::fit_with_aspect([720.0, 576.0], 64.0 / 45.0, [1024.0, 576.0]);
+        let right_bottom = t.image_to_viewport([720.0, 576.0]);
+        assert!((right_bottom[0] - 1024.0).abs() < 1e-3 && (right_bottom[1] - 576.0).abs() < 1e-3);
+        let zoomed = t.zoomed_about([300.0, 200.0], 2.5);
+        let fixed = t.viewport_to_image([300.0, 200.0]);
+        let again = zoomed.viewport_to_image([300.0, 200.0]);
+        assert!((fixed[0] - again[0]).abs() < 1e-3 && (fixed[1] - again[1]).abs() < 1e-3);
+        let back = zoomed.viewport_to_image(zoomed.image_to_viewport([123.0, 456.0]));
+        assert!((back[0] - 123.0).abs() < 1e-3 && (back[1] - 456.0).abs() < 1e-3);
+        assert_eq!(zoomed.scaled(2.0).pixel_aspect, t.pixel_aspect);
     }
 }

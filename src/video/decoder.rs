@@ -27,7 +27,7 @@ use crate::motion::tracking::GrayImage;
 /// rather than by seeking.
 const DECODE_ON_WITHIN: u64 = 48;
 
-fn init_ffmpeg() {
+pub(super) fn init_ffmpeg() {
     static INIT: Once = Once::new();
     INIT.call_once(|| {
         // init only registers devices and error strings on FFmpeg 5; nothing to report.
@@ -290,7 +290,10 @@ impl VideoDecoder {
         let codec = context.id().name().to_string();
         let decoder = context.decoder().video().map_err(open_error)?;
         let (coded_w, coded_h) = (decoder.width(), decoder.height());
+        // The codec's sample aspect ratio (what the bitstream says: MPEG-2's and H.264's
+        // own fields), for the upright image (a quarter turn swaps the pixel's sides).
         let sar = rational(decoder.aspect_ratio()).unwrap_or(1.0);
+        let sar = if rotation % 180 == 0 { sar } else { 1.0 / sar };
         let (width, height) = if rotation % 180 == 0 {
             (coded_w, coded_h)
         } else {

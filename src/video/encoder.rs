@@ -52,14 +52,16 @@ fn fps_rational(fps: f64) -> Rational {
 
 impl VideoEncoder {
     /// Creates `path` for `width`×`height` frames (rounded down to even sizes, as yuv420p
-    /// needs) at `fps`.
+    /// needs) at `fps`, of pixels `pixel_aspect` times as wide as high (written in the stream,
+    /// so that players show the picture at its shape).
     pub fn create(
         path: &Path,
         width: u32,
         height: u32,
         fps: f64,
+        pixel_aspect: f64,
     ) -> Result<VideoEncoder, VideoError> {
-        let _ = ffmpeg::init();
+        super::decoder::init_ffmpeg();
         let fail = |message: String| VideoError::Open {
             path: path.to_path_buf(),
             message,
@@ -89,6 +91,9 @@ impl VideoEncoder {
         context.set_format(Pixel::YUV420P);
         context.set_time_base(time_base);
         context.set_frame_rate(Some(rate));
+        if pixel_aspect.is_finite() && pixel_aspect > 0.0 && pixel_aspect != 1.0 {
+            context.set_aspect_ratio(pixel_aspect);
+        }
         if global_header {
             context.set_flags(codec::Flags::GLOBAL_HEADER);
         }

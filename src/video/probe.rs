@@ -75,6 +75,8 @@ pub fn clip_of_project(project: &Project, project_path: &Path) -> Result<Project
                     height: info.height,
                     fps: info.fps,
                     frame_count: info.frame_count,
+                    // The project's value overrides a wrong flag in the file.
+                    pixel_aspect: project.pixel_aspect().unwrap_or(info.sample_aspect_ratio),
                 },
                 video: Some(info),
                 warnings,
