@@ -34,6 +34,7 @@
 use nalgebra::{Point2, Point3, Vector3};
 
 use super::cameras::FrameCamera;
+use super::floor_tracking::FloorTrackCache;
 use super::shots::{Shots, tracking_spans};
 use super::tracking::{
     GrayFrames, GrayImage, PixelWindow, Pyramid, TrackStep, TrackerSettings, track_chain,
@@ -203,6 +204,10 @@ pub struct TrackingStats {
     /// Spans between key-frames left to the interpolation because a frame could not be
     /// had: (first key-frame, last key-frame, why).
     pub untracked_spans: Vec<(u64, u64, String)>,
+    /// A moving camera's in-between frames whose camera comes from tracked floor corners,
+    /// and those left interpolated ([`super::floor_tracking`]).
+    pub camera_frames_tracked: u64,
+    pub camera_frames_interpolated: u64,
 }
 
 /// The 2D tracks of one span, per joint: forward from its first key-frame, backward from its
@@ -251,12 +256,15 @@ pub struct TrackCache {
     spans: std::collections::HashMap<SpanKey, SpanTracks>,
     /// The spans asked for since [`TrackCache::start`].
     used: std::collections::HashSet<SpanKey>,
+    /// The floor corners' tracks of a moving camera's spans.
+    pub(crate) floor: FloorTrackCache,
 }
 
 impl TrackCache {
     /// Before a solve's tracking: no span asked for yet.
     pub(crate) fn start(&mut self) {
         self.used.clear();
+        self.floor.start();
     }
 
     /// After a solve's tracking ran to its end: the spans it did not ask for (their clicks
@@ -264,6 +272,7 @@ impl TrackCache {
     pub(crate) fn keep_only_used(&mut self) {
         let used = std::mem::take(&mut self.used);
         self.spans.retain(|key, _| used.contains(key));
+        self.floor.keep_only_used();
     }
 
     /// How many spans are kept.

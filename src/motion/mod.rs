@@ -5,6 +5,7 @@
 
 pub mod actors;
 pub mod cameras;
+pub mod floor_tracking;
 pub mod inbetween;
 pub mod incremental;
 pub mod shots;
@@ -136,6 +137,21 @@ pub fn track_solution(
 ) -> Result<TrackingStats, SolveError> {
     let mut stats = TrackingStats::default();
     cache.start();
+    // A moving camera first: its in-between cameras from the floor corners tracked in the
+    // video, which the joints' predictions are then projected with.
+    let floor = floor_tracking::track_floor_cameras(
+        project,
+        clip,
+        &mut solution.cameras,
+        frames,
+        &mut cache.floor,
+        progress,
+    )
+    .map_err(|_| SolveError::Cancelled)?;
+    stats.camera_frames_tracked = floor.frames_tracked;
+    stats.camera_frames_interpolated = floor.frames_interpolated;
+    stats.frames_decoded += floor.frames_decoded;
+    stats.untracked_spans.extend(floor.untracked_spans);
     let actor_count = solution.actors.len() as u64;
     for (index, actor) in solution.actors.iter_mut().enumerate() {
         let mut poses: Vec<_> = actor.poses.iter().map(|(pose, _)| *pose).collect();
