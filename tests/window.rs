@@ -410,15 +410,22 @@ fn field_rate_doubles_the_clip_and_moves_the_keyframes() {
         .state_mut()
         .apply_edit(EditScope::Everything, false, |p| {
             p.keyframes.push(Keyframe::new(5));
+            if let Some(video) = p.video.as_mut() {
+                video.shot_cuts = vec![12];
+            }
         });
     harness.state_mut().set_field_rate(true);
     assert_eq!(keyframes(&harness), [10]);
+    let cuts =
+        |h: &Harness<'_, AnnotatorApp>| h.state().document().unwrap().project.shot_cuts().to_vec();
+    assert_eq!(cuts(&harness), [24], "the cut moved with its picture");
     wait_for_frames(&mut harness, 48);
     let fps = harness.state().clip().unwrap().fps;
     assert!((fps - 50.0).abs() < 1e-6, "{fps}");
     assert!(harness.state().document().unwrap().project.field_rate());
     harness.state_mut().undo();
     assert_eq!(keyframes(&harness), [5]);
+    assert_eq!(cuts(&harness), [12]);
     wait_for_frames(&mut harness, 24);
     harness.state_mut().set_field_rate(true);
     harness

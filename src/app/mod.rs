@@ -599,9 +599,9 @@ impl AnnotatorApp {
         }
     }
 
-    /// Works the interlaced video at field rate or at frame rate: the key-frames move with
-    /// their images (frame n is field 2n); back to frame rate, a key-frame on a second field
-    /// goes to its frame, refused when both fields of one frame are key-frames.
+    /// Works the interlaced video at field rate or at frame rate: the key-frames and shot
+    /// cuts move with their images (frame n is field 2n); back to frame rate, a key-frame on
+    /// a second field goes to its frame, refused when both fields of one frame are key-frames.
     pub fn set_field_rate(&mut self, field_rate: bool) {
         let Some(doc) = &self.doc else { return };
         if !field_rate {
@@ -628,6 +628,15 @@ impl AnnotatorApp {
                 // The clip's rate and length are read again from the video.
                 video.fps = None;
                 video.frame_count = None;
+                // A cut stays before the same picture: frame n begins at field 2n.
+                for cut in &mut video.shot_cuts {
+                    *cut = if field_rate {
+                        *cut * 2
+                    } else {
+                        cut.div_ceil(2)
+                    };
+                }
+                video.shot_cuts.dedup();
             }
             for keyframe in &mut p.keyframes {
                 keyframe.frame = if field_rate {
