@@ -195,6 +195,22 @@ impl VideoDecoder {
     /// its own (frame index = field index, twice the frames and frame rate; progressive video
     /// is unaffected).
     pub fn open_with(path: &Path, field_rate: bool) -> Result<VideoDecoder, VideoError> {
+        VideoDecoder::open_inner(path, field_rate, true)
+    }
+
+    /// What [`VideoDecoder::open_with`] would say of the video, at little cost: the packets
+    /// are indexed and the decoder opened on one thread, and the first frame is decoded only
+    /// when `field_rate` needs to know whether the video is interlaced (so `interlaced` is
+    /// false otherwise).
+    pub fn probe(path: &Path, field_rate: bool) -> Result<VideoInfo, VideoError> {
+        VideoDecoder::open_inner(path, field_rate, false).map(|decoder| decoder.info)
+    }
+
+    fn open_inner(
+        path: &Path,
+        field_rate: bool,
+        for_decoding: bool,
+    ) -> Result<VideoDecoder, VideoError> {
         init_ffmpeg();
         let open_error = |e: ffmpeg::Error| VideoError::Open {
             path: path.to_path_buf(),
@@ -284,7 +300,8 @@ impl VideoDecoder {
         let mut context = ffmpeg::codec::context::Context::from_parameters(stream.parameters())
             .map_err(open_error)?;
         context.set_threading(ffmpeg::threading::Config {
-            count: 2,
+            // (Each frame thread keeps its own pictures: a probe needs none.)
+            count: if for_decoding { 2 } else { 1 },
             ..ffmpeg::threading::Config::kind(ffmpeg::threading::Type::Frame)
         });
         let codec = context.id().name().to_string();
@@ -337,7 +354,8 @@ impl VideoDecoder {
         };
         // Interlaced? The first frame's flag says (containers seldom do); then the frames go
         // through the deinterlacer.
-        if let Ok(first) = this.decode_native(0)
+        if (for_decoding || field_rate)
+            && let Ok(first) = this.decode_native(0)
             && first.is_interlaced()
         {
             let args = Deinterlacer::args_for(&first, this.time_base, this.decoder.aspect_ratio());

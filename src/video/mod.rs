@@ -202,6 +202,16 @@ impl FrameSource {
         }
     }
 
+    /// What [`FrameSource::open`] would say of `path`, at little cost (see
+    /// [`VideoDecoder::probe`]).
+    pub fn probe(path: &Path, options: SourceOptions) -> Result<VideoInfo, VideoError> {
+        if path.is_dir() {
+            Ok(ImageFolder::open(path, options.folder_fps)?.info().clone())
+        } else {
+            VideoDecoder::probe(path, options.field_rate)
+        }
+    }
+
     pub fn info(&self) -> &VideoInfo {
         match self {
             FrameSource::Video(v) => v.info(),

@@ -63,10 +63,9 @@ pub fn clip_of_project(project: &Project, project_path: &Path) -> Result<Project
         .and_then(|v| v.fps)
         .filter(|fps| fps.is_finite() && *fps > 0.0)
         .unwrap_or(25.0);
-    let opened = FrameSource::open(&video_path, source_options(project, folder_fps));
+    let opened = FrameSource::probe(&video_path, source_options(project, folder_fps));
     match opened {
-        Ok(source) => {
-            let info = source.info().clone();
+        Ok(info) => {
             check_keyframes_in_clip(project, project_path, info.frame_count)?;
             let warnings = disagreements(project, &video_path, &info);
             Ok(ProjectClip {
