@@ -217,8 +217,10 @@ fn interlaced_video_is_deinterlaced_as_ffmpeg_s_bwdif_does() {
 #[test]
 fn interlaced_video_at_field_rate_gives_every_field_as_ffmpeg_does() {
     let dir = tempfile::tempdir().unwrap();
-    for container in ["mpg", "avi"] {
-        let clip = dir.path().join(format!("576i.{container}"));
+    // (B-frames in a program stream: packets without timestamps, placed by their decoding
+    // time, whose fields must still be found.)
+    for (container, b_frames) in [("mpg", "0"), ("avi", "0"), ("mpg", "2")] {
+        let clip = dir.path().join(format!("576i-bf{b_frames}.{container}"));
         make_clip(
             &clip,
             "testsrc2=size=720x576:rate=50",
@@ -236,6 +238,8 @@ fn interlaced_video_at_field_rate_gives_every_field_as_ffmpeg_does() {
                 "8M",
                 "-g",
                 "12",
+                "-bf",
+                b_frames,
             ],
         );
         let mut decoder = VideoDecoder::open_with(&clip, true).unwrap();

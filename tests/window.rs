@@ -414,12 +414,18 @@ fn field_rate_doubles_the_clip_and_moves_the_keyframes() {
                 video.shot_cuts = vec![12];
             }
         });
+    harness.state_mut().set_frame(7);
     harness.state_mut().set_field_rate(true);
     assert_eq!(keyframes(&harness), [10]);
     let cuts =
         |h: &Harness<'_, AnnotatorApp>| h.state().document().unwrap().project.shot_cuts().to_vec();
     assert_eq!(cuts(&harness), [24], "the cut moved with its picture");
     wait_for_frames(&mut harness, 48);
+    assert_eq!(
+        harness.state().current_frame(),
+        14,
+        "the same picture, as a field"
+    );
     let fps = harness.state().clip().unwrap().fps;
     assert!((fps - 50.0).abs() < 1e-6, "{fps}");
     assert!(harness.state().document().unwrap().project.field_rate());
@@ -427,6 +433,11 @@ fn field_rate_doubles_the_clip_and_moves_the_keyframes() {
     assert_eq!(keyframes(&harness), [5]);
     assert_eq!(cuts(&harness), [12]);
     wait_for_frames(&mut harness, 24);
+    assert_eq!(
+        harness.state().current_frame(),
+        7,
+        "undo takes the picture back too"
+    );
     harness.state_mut().set_field_rate(true);
     harness
         .state_mut()
@@ -440,4 +451,74 @@ fn field_rate_doubles_the_clip_and_moves_the_keyframes() {
         "{}",
         harness.state().status()
     );
+}
+
+/// A video of non-square pixels (16:9 PAL, 720 × 576 at 64:45): the window writes its pixel
+/// aspect in the project (the spec's pixels are square unless the project says otherwise),
+/// shows the frame at 16:9, and a saved and reopened project keeps it.
+#[test]
+fn non_square_pixels_are_shown_at_their_shape_and_kept_in_the_project() {
+    let dir = tempfile::tempdir().unwrap();
+    let clip = dir.path().join("pal169.mpg");
+    let status = std::process::Command::new("ffmpeg")
+        .args([
+            "-v",
+            "error",
+            "-f",
+            "lavfi",
+            "-i",
+            "testsrc2=size=720x576:rate=25",
+        ])
+        .args([
+            "-frames:v",
+            "10",
+            "-vf",
+            "setsar=64/45",
+            "-c:v",
+            "mpeg2video",
+        ])
+        .arg(&clip)
+        .status()
+        .unwrap();
+    assert!(status.success());
+    let aspect = 64.0 / 45.0;
+    let open = |path: &std::path::Path| {
+        let path = path.to_path_buf();
+        let mut harness = Harness::builder()
+            .with_size([1400.0, 860.0])
+            .with_max_steps(60)
+            .wgpu()
+            .build_eframe(move |cc| AnnotatorApp::new(cc, Some(&path)));
+        let deadline = std::time::Instant::now() + Duration::from_secs(30);
+        while harness.state().clip().is_none_or(|c| c.frame_count != 10) {
+            assert!(
+                std::time::Instant::now() < deadline,
+                "the video did not open"
+            );
+            harness.step();
+            std::thread::sleep(Duration::from_millis(20));
+        }
+        harness.run_steps(3);
+        harness
+    };
+    let shown_shape = |harness: &Harness<'_, AnnotatorApp>| {
+        let top_left = harness.state().image_to_screen([0.0, 0.0]).unwrap();
+        let bottom_right = harness.state().image_to_screen([720.0, 576.0]).unwrap();
+        (bottom_right.x - top_left.x) / (bottom_right.y - top_left.y)
+    };
+    let mut harness = open(&clip);
+    let written = harness.state().document().unwrap().project.pixel_aspect();
+    assert!(
+        written.is_some_and(|a| (a - aspect).abs() < 1e-9),
+        "{written:?}"
+    );
+    assert!((harness.state().clip().unwrap().pixel_aspect - aspect).abs() < 1e-9);
+    let shape = shown_shape(&harness);
+    assert!((shape - 16.0 / 9.0).abs() < 0.01, "shown {shape}:1");
+    let project = dir.path().join("pal169.mocap.json");
+    harness.state_mut().save_as(&project);
+    drop(harness);
+    let reopened = open(&project);
+    assert!((reopened.state().clip().unwrap().pixel_aspect - aspect).abs() < 1e-9);
+    assert!((shown_shape(&reopened) - 16.0 / 9.0).abs() < 0.01);
 }

@@ -165,6 +165,7 @@ fn hovered_joint_text(
     frame: usize,
     point_in_image: [f64; 2],
     radius_px: f64,
+    pixel_aspect: f64,
 ) -> Option<String> {
     let camera = &solution.cameras.get(frame)?.camera;
     let target = nalgebra::Point2::new(point_in_image[0], point_in_image[1]);
@@ -177,7 +178,7 @@ fn hovered_joint_text(
             let Some(p) = camera.project(&joints[joint.index()]) else {
                 continue;
             };
-            let distance = (p - target).norm();
+            let distance = ((p.x - target.x) * pixel_aspect).hypot(p.y - target.y);
             if distance <= radius_px && best.is_none_or(|(d, ..)| distance < d) {
                 best = Some((distance, actor, joint));
             }
@@ -628,14 +629,12 @@ impl AnnotatorApp {
                 // The clip's rate and length are read again from the video.
                 video.fps = None;
                 video.frame_count = None;
-                // A cut stays before the same picture: frame n begins at field 2n.
+                // A cut stays with its picture as the key-frames do: frame n is fields 2n
+                // and 2n + 1 (a cut on frame 0 is none).
                 for cut in &mut video.shot_cuts {
-                    *cut = if field_rate {
-                        *cut * 2
-                    } else {
-                        cut.div_ceil(2)
-                    };
+                    *cut = if field_rate { *cut * 2 } else { *cut / 2 };
                 }
+                video.shot_cuts.retain(|&c| c > 0);
                 video.shot_cuts.dedup();
             }
             for keyframe in &mut p.keyframes {
@@ -646,11 +645,6 @@ impl AnnotatorApp {
                 };
             }
         });
-        self.frame = if field_rate {
-            self.frame * 2
-        } else {
-            self.frame / 2
-        };
         self.status = if field_rate {
             "Field rate: every field is a frame.".into()
         } else {
@@ -1019,11 +1013,13 @@ impl AnnotatorApp {
     /// A click of the active tool at an image point.
     pub fn click_at_image(&mut self, px: [f64; 2], pick_radius_px: f64) {
         let frame = self.frame;
+        let aspect = self.pixel_aspect();
         let Some(doc) = &self.doc else { return };
         match self.tool {
             // A click selects the nearest mark (dragging moves marks with every tool).
             Tool::Select => {
-                self.selected = tools::nearest_mark(&doc.project, frame, px, pick_radius_px);
+                self.selected =
+                    tools::nearest_mark(&doc.project, frame, px, pick_radius_px, aspect);
             }
             Tool::Floor => {
                 let Some(reference) = self.reference_id() else {
@@ -1190,6 +1186,17 @@ impl AnnotatorApp {
         {
             let path = video.path.clone();
             self.clip = None;
+            // The current picture stays: frame n is field 2n (after an edit, undo or redo).
+            self.frame = if field_rate {
+                self.frame * 2
+            } else {
+                self.frame / 2
+            };
+            // Cuts being detected would come in the other frame numbering.
+            if let Some(job) = self.cut_detection.take() {
+                job.cancel();
+                self.status = "Shot cut detection cancelled: the frame numbering changed.".into();
+            }
             self.start_video(&path);
         }
         let Some(video) = self.video.as_mut() else {
@@ -1253,6 +1260,20 @@ impl AnnotatorApp {
                 "The project says {}×{}, {} frames; the video has {}×{}, {} frames.",
                 w.width, w.height, w.frame_count, clip.width, clip.height, clip.frame_count
             );
+        }
+        // The stream's pixel aspect, when the project does not say: written in the project
+        // (the spec's pixels are square unless the project says otherwise), as an edit.
+        let stream_aspect = clip.pixel_aspect;
+        let written_aspect = self.doc.as_ref().and_then(|d| d.project.pixel_aspect());
+        if written_aspect.is_none() && (stream_aspect - 1.0).abs() > 1e-9 {
+            self.apply_edit(EditScope::Everything, false, |p| {
+                if let Some(v) = p.video.as_mut() {
+                    v.pixel_aspect = Some(stream_aspect);
+                }
+            });
+        }
+        if let Some(known) = self.clip.as_mut() {
+            known.pixel_aspect = written_aspect.unwrap_or(stream_aspect);
         }
         if self.clip.is_none() {
             self.clip = Some(clip);
@@ -1419,10 +1440,23 @@ impl AnnotatorApp {
         let image = self
             .clip
             .map_or([1920.0, 1080.0], |c| [c.width as f32, c.height as f32]);
-        self.view.unwrap_or_else(|| {
-            let aspect = self.clip.map_or(1.0, |c| c.pixel_aspect as f32);
-            ViewTransform::fit_with_aspect(image, aspect, [rect.width(), rect.height()])
-        })
+        let aspect = self.pixel_aspect() as f32;
+        match self.view {
+            // (A view zoomed before the clip's pixel aspect was known takes it now.)
+            Some(view) => ViewTransform {
+                pixel_aspect: aspect,
+                ..view
+            },
+            None => ViewTransform::fit_with_aspect(image, aspect, [rect.width(), rect.height()]),
+        }
+    }
+
+    /// Width / height of the clip's pixels (1 until the clip is known).
+    fn pixel_aspect(&self) -> f64 {
+        self.clip
+            .map(|c| c.pixel_aspect)
+            .filter(|a| a.is_finite() && *a > 0.0)
+            .unwrap_or(1.0)
     }
 
     fn write_stats(&self) {
@@ -1905,12 +1939,14 @@ impl AnnotatorApp {
             [f64::from(q[0]), f64::from(q[1])]
         };
         let pick_radius = f64::from(PICK_RADIUS_PT / transform.scale);
+        let aspect = self.pixel_aspect();
 
         // Dragging a mark; a click places or selects.
         if response.drag_started_by(PointerButton::Primary)
             && let Some(p) = response.interact_pointer_pos()
         {
-            self.dragging = tools::nearest_mark(&doc.project, self.frame, image_of(p), pick_radius);
+            self.dragging =
+                tools::nearest_mark(&doc.project, self.frame, image_of(p), pick_radius, aspect);
             if let Some(mark) = &self.dragging {
                 self.selected = Some(mark.clone());
             }
@@ -2011,7 +2047,7 @@ impl AnnotatorApp {
         if let (Some(hover), Some(solution)) = (response.hover_pos(), &self.solution) {
             let q = image_of(hover);
             let text = if let Some(MarkRef::Joint { actor, joint }) =
-                tools::nearest_mark(&doc.project, self.frame, q, pick_radius)
+                tools::nearest_mark(&doc.project, self.frame, q, pick_radius, aspect)
                 && let Some(fit) = solution.actors.iter().find(|a| a.actor_id == actor)
                 && let Some(k) = fit.fit.keyframes.iter().find(|k| k.frame == self.frame)
                 && let Some(error) = k.reprojection_px[joint.index()]
@@ -2021,7 +2057,7 @@ impl AnnotatorApp {
                     joint.name()
                 ))
             } else {
-                hovered_joint_text(solution, self.frame as usize, q, pick_radius)
+                hovered_joint_text(solution, self.frame as usize, q, pick_radius, aspect)
             };
             if let Some(text) = text {
                 painter.text(

@@ -19,7 +19,7 @@ use crate::motion::incremental::refit_edited_keyframe;
 use crate::motion::{
     InbetweenSettings, Solution, SolveError, TrackCache, solve_project, track_solution,
 };
-use crate::project::{ClipInfo, Project};
+use crate::project::{CameraMotion, ClipInfo, Project};
 use crate::video::probe::source_options;
 use crate::video::{GrayReadAhead, SourceOptions};
 
@@ -275,7 +275,11 @@ fn run(requests: Receiver<Request>, replies: Sender<SolveReply>, notify: Notify,
         // tried again on every edit: the in-betweens stay interpolated, and the window
         // reports the video's own errors).
         let frames = match &request.video {
-            Some(path) if !solution.actors.is_empty() => {
+            // (A moving camera's floor corners are tracked even before any actor is.)
+            Some(path)
+                if !solution.actors.is_empty()
+                    || request.project.camera.motion == CameraMotion::Moving =>
+            {
                 let options = source_options(&request.project, request.clip.fps);
                 if source
                     .as_ref()

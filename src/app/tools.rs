@@ -210,9 +210,18 @@ pub fn copy_previous_pose(project: &mut Project, frame: u64, actor: &str) -> boo
 }
 
 /// The mark nearest to `px` on `frame` within `radius` image pixels.
-pub fn nearest_mark(project: &Project, frame: u64, px: [f64; 2], radius: f64) -> Option<MarkRef> {
+/// (`radius` is in the image's vertical pixels; pixels `pixel_aspect` times as wide as high
+/// count that much more across, as the frame is shown.)
+pub fn nearest_mark(
+    project: &Project,
+    frame: u64,
+    px: [f64; 2],
+    radius: f64,
+    pixel_aspect: f64,
+) -> Option<MarkRef> {
     let keyframe = project.keyframes.iter().find(|k| k.frame == frame)?;
-    let distance = |p: [f64; 2]| ((p[0] - px[0]).powi(2) + (p[1] - px[1]).powi(2)).sqrt();
+    let distance =
+        |p: [f64; 2]| (((p[0] - px[0]) * pixel_aspect).powi(2) + (p[1] - px[1]).powi(2)).sqrt();
     let mut best: Option<(f64, MarkRef)> = None;
     let mut consider = |d: f64, mark: MarkRef| {
         if d <= radius && best.as_ref().is_none_or(|(b, _)| d < *b) {
@@ -312,20 +321,20 @@ mod tests {
             [[0.0, 0.0], [10.0, 0.0], [10.0, 10.0], [0.0, 10.0]],
         );
         assert_eq!(
-            nearest_mark(&p, 20, [9.0, 1.0], 3.0),
+            nearest_mark(&p, 20, [9.0, 1.0], 3.0, 1.0),
             Some(MarkRef::Corner {
                 reference: "floor".into(),
                 index: 1
             })
         );
         assert_eq!(
-            nearest_mark(&p, 20, [98.0, 52.0], 5.0),
+            nearest_mark(&p, 20, [98.0, 52.0], 5.0, 1.0),
             Some(MarkRef::Joint {
                 actor: "a".into(),
                 joint: Joint::Head
             })
         );
-        assert_eq!(nearest_mark(&p, 20, [50.0, 50.0], 5.0), None);
+        assert_eq!(nearest_mark(&p, 20, [50.0, 50.0], 5.0, 1.0), None);
         move_corner(&mut p, 20, "floor", 1, [12.0, 1.0]);
         assert_eq!(p.keyframes[1].floor[0].corners_px[1], [12.0, 1.0]);
         assert_eq!(neighbouring_keyframes(&p, 15), (Some(10), Some(20)));

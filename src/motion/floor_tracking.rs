@@ -37,6 +37,9 @@ pub const MAX_FOCAL_CHANGE: f64 = 1.5;
 /// Pixels around a corner (and where it is searched for) that each step's pyramids cover:
 /// the patch and the largest motion the pyramid follows.
 const SEARCH_MARGIN_PX: f64 = 120.0;
+/// The most a span's frames may take in memory to be tracked backward too (1080p: about 190
+/// frames); a longer span is tracked forward only.
+const MAX_STORED_BYTES: usize = 384 << 20;
 /// Forward and backward tracks further apart than this are not averaged.
 const MAX_DISAGREEMENT_PX: f64 = 3.0;
 /// A fused corner needs at least this confidence.
@@ -269,32 +272,55 @@ fn track_span(
                 .collect()
         })
         .collect();
-    // The span's frames, kept for the backward tracks.
-    let mut images: Vec<GrayImage> = Vec::with_capacity(length + 1);
-    for t in k0..=k1 {
-        images.push(
-            frames
-                .gray_frame(t)
-                .map_err(|why| format!("frame {t}: {why}"))?,
-        );
+    // The span's frames, kept for the backward tracks when they fit in
+    // [`MAX_STORED_BYTES`]; a longer span is tracked forward only, frame by frame.
+    let first = frames
+        .gray_frame(k0)
+        .map_err(|why| format!("frame {k0}: {why}"))?;
+    stats.frames_decoded += 1;
+    let store = (length + 1).saturating_mul(first.pixels.len().max(1)) <= MAX_STORED_BYTES;
+    let mut followers: Vec<Follower> = shared
+        .iter()
+        .map(|(_, start, _)| Follower::new(*start))
+        .collect();
+    let mut forward: Vec<Vec<Option<TrackStep>>> = vec![Vec::with_capacity(length); shared.len()];
+    let mut images: Vec<GrayImage> = Vec::with_capacity(if store { length + 1 } else { 0 });
+    let mut previous = first;
+    for (i, t) in (k0 + 1..=k1).enumerate() {
+        let image = frames
+            .gray_frame(t)
+            .map_err(|why| format!("frame {t}: {why}"))?;
         stats.frames_decoded += 1;
+        for (corner, follower) in followers.iter_mut().enumerate() {
+            let path = &predicted[corner];
+            forward[corner].push(follower.step(&previous, &image, path[i], path[i + 1], tracker));
+        }
+        let done = std::mem::replace(&mut previous, image);
+        if store {
+            images.push(done);
+        }
     }
-    let forward_images: Vec<&GrayImage> = images.iter().collect();
-    let backward_images: Vec<&GrayImage> = images.iter().rev().collect();
+    if store {
+        images.push(previous);
+    }
     let corners = shared
         .iter()
         .enumerate()
-        .map(|(corner, (floor, start, end))| {
-            let path = &predicted[corner];
-            // forward[j]: frame k0 + 1 + j; backward[j] (reversed): frame k0 + j.
-            let forward = follow(&forward_images, start, path, tracker);
-            let path_back: Vec<Point2<f64>> = path.iter().rev().copied().collect();
-            let mut backward = follow(&backward_images, end, &path_back, tracker);
-            backward.reverse();
+        .map(|(corner, (floor, _, end))| {
+            // forward[j]: frame k0 + 1 + j; backward[j]: frame k0 + j (tracked from k1 down).
+            let mut backward: Vec<Option<TrackStep>> = vec![None; length];
+            if store {
+                let path = &predicted[corner];
+                let mut follower = Follower::new(*end);
+                for j in (0..length).rev() {
+                    backward[j] =
+                        follower.step(&images[j + 1], &images[j], path[j + 1], path[j], tracker);
+                }
+            }
             let fused = (1..length)
                 .map(|step| {
                     fuse(
-                        forward.get(step - 1).copied().flatten(),
+                        forward[corner].get(step - 1).copied().flatten(),
                         backward.get(step).copied().flatten(),
                         step as f64,
                         (length - step) as f64,
@@ -307,47 +333,62 @@ fn track_span(
     Ok(FloorSpanTracks { corners })
 }
 
-/// Follows `start` through `images` (consecutive frames in the order to track) frame to
-/// frame, as [`super::tracking::track_chain`] does, but with the pyramids of each step made
-/// over a window around the point where it is now: the camera's true motion may take a
-/// corner far from where the interpolated camera predicts it. One step per image after the
-/// first; lost stays lost.
-fn follow(
-    images: &[&GrayImage],
-    start: &Point2<f64>,
-    predicted: &[Point2<f64>],
-    tracker: &TrackerSettings,
-) -> Vec<Option<TrackStep>> {
-    let mut out = Vec::with_capacity(images.len().saturating_sub(1));
-    let mut current = *start;
-    let mut confidence: f64 = 1.0;
-    for i in 1..images.len() {
-        if confidence <= 0.0 {
-            out.push(None);
-            continue;
+/// One corner followed frame to frame, as [`super::tracking::track_chain`] does, but with the
+/// pyramids of each step made over a window around the point where it is now: the camera's
+/// true motion may take a corner far from where the interpolated camera predicts it. Lost
+/// stays lost.
+struct Follower {
+    current: Point2<f64>,
+    confidence: f64,
+}
+
+impl Follower {
+    fn new(start: Point2<f64>) -> Follower {
+        Follower {
+            current: start,
+            confidence: 1.0,
         }
-        let guess = match (predicted.get(i - 1), predicted.get(i)) {
-            (Some(a), Some(b)) if (b - a).norm().is_finite() => current + (b - a),
-            _ => current,
+    }
+
+    /// The point in `to`, from where it is in `from`; the search starts where the prediction
+    /// (`predicted_from` → `predicted_to`) moves it.
+    fn step(
+        &mut self,
+        from: &GrayImage,
+        to: &GrayImage,
+        predicted_from: Point2<f64>,
+        predicted_to: Point2<f64>,
+        tracker: &TrackerSettings,
+    ) -> Option<TrackStep> {
+        if self.confidence <= 0.0 {
+            return None;
+        }
+        let motion = predicted_to - predicted_from;
+        let guess = if motion.norm().is_finite() {
+            self.current + motion
+        } else {
+            self.current
         };
-        let (from, to) = (images[i - 1], images[i]);
-        let window = PixelWindow::around([current, guess], SEARCH_MARGIN_PX, to.width, to.height);
+        let window =
+            PixelWindow::around([self.current, guess], SEARCH_MARGIN_PX, to.width, to.height);
         let step = Pyramid::new(from, window, tracker.pyramid_levels())
             .zip(Pyramid::new(to, window, tracker.pyramid_levels()))
-            .and_then(|(a, b)| checked_step(&a, &b, &current, Some(&guess), tracker));
+            .and_then(|(a, b)| checked_step(&a, &b, &self.current, Some(&guess), tracker));
         match step {
             Some(step) if step.confidence > 0.0 => {
-                confidence = confidence.min(step.confidence);
-                current = step.point_in_image;
-                out.push(Some(TrackStep { confidence, ..step }));
+                self.confidence = self.confidence.min(step.confidence);
+                self.current = step.point_in_image;
+                Some(TrackStep {
+                    confidence: self.confidence,
+                    ..step
+                })
             }
             _ => {
-                confidence = 0.0;
-                out.push(None);
+                self.confidence = 0.0;
+                None
             }
         }
     }
-    out
 }
 
 /// One frame's corner from its forward track (`from_start` frames after the first key-frame)

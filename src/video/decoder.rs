@@ -404,10 +404,49 @@ impl VideoDecoder {
                 .map(|pts| self.index_of_pts(pts));
         }
         let doubled = out.pts()?;
-        let frames_at_or_before = self.frame_pts.partition_point(|&p| 2 * p <= doubled);
-        let frame = frames_at_or_before.checked_sub(1)?;
-        let second = doubled != 2 * self.frame_pts[frame];
-        Some(2 * frame as u64 + u64::from(second))
+        // The nearest of the fields' stamps (increasing with the field index), so that a
+        // stamp a tick off (a packet placed by its decoding time) still finds its field.
+        let fields = 2 * self.frame_pts.len();
+        // The first field stamped at or after `doubled` (a binary search).
+        let (mut low, mut high) = (0, fields);
+        while low < high {
+            let middle = (low + high) / 2;
+            if self.field_stamp(middle) < doubled {
+                low = middle + 1;
+            } else {
+                high = middle;
+            }
+        }
+        let after = low;
+        let nearest = match (after.checked_sub(1), (after < fields).then_some(after)) {
+            (Some(before), Some(after)) => {
+                if doubled - self.field_stamp(before) <= self.field_stamp(after) - doubled {
+                    before
+                } else {
+                    after
+                }
+            }
+            (Some(only), None) | (None, Some(only)) => only,
+            (None, None) => return None,
+        };
+        Some(nearest as u64)
+    }
+
+    /// The stamp bwdif gives field `k` at field rate, in half the stream's time base: `2·p(n)`
+    /// for the first field of frame n, `p(n) + p(n + 1)` for the second (the last frame's
+    /// next frame extrapolated, as the filter does).
+    fn field_stamp(&self, k: usize) -> i64 {
+        let pts = &self.frame_pts;
+        let n = k / 2;
+        if k.is_multiple_of(2) {
+            return 2 * pts[n];
+        }
+        let next = match (pts.get(n + 1), n.checked_sub(1).map(|m| pts[m])) {
+            (Some(&next), _) => next,
+            (None, Some(previous)) => 2 * pts[n] - previous,
+            (None, None) => pts[n] + 1,
+        };
+        pts[n] + next
     }
 
     /// The frame index of a decoded timestamp (the nearest frame where it is not exact).

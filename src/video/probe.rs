@@ -74,8 +74,9 @@ pub fn clip_of_project(project: &Project, project_path: &Path) -> Result<Project
                     height: info.height,
                     fps: info.fps,
                     frame_count: info.frame_count,
-                    // The project's value overrides a wrong flag in the file.
-                    pixel_aspect: project.pixel_aspect().unwrap_or(info.sample_aspect_ratio),
+                    // Square unless the project says otherwise (the spec); the window writes
+                    // the stream's aspect in the project, and a warning says it here.
+                    pixel_aspect: project.pixel_aspect().unwrap_or(1.0),
                 },
                 video: Some(info),
                 warnings,
@@ -104,6 +105,38 @@ fn disagreements(project: &Project, video_path: &Path, info: &VideoInfo) -> Vec<
         return Vec::new();
     };
     let mut warnings = Vec::new();
+    if project.pixel_aspect().is_none() && (info.sample_aspect_ratio - 1.0).abs() > 1e-9 {
+        warnings.push(format!(
+            "{}: the video's pixels are {:.4} times as wide as high (its sample aspect ratio) \
+             but the project does not say so: they are taken as square; write \
+             \"pixel_aspect\": {:.6} in its \"video\" section (the window does) to honour them",
+            video_path.display(),
+            info.sample_aspect_ratio,
+            info.sample_aspect_ratio
+        ));
+    }
+    if project.field_rate() && !info.field_rate {
+        warnings.push(format!(
+            "{}: video.field_rate is asked for but the video is {}: its frames are worked \
+             as they are",
+            video_path.display(),
+            if info.interlaced {
+                "not deinterlaced by this FFmpeg"
+            } else {
+                "not interlaced (its first frame is not flagged)"
+            }
+        ));
+    }
+    if let Some(&last) = project.shot_cuts().last()
+        && last >= info.frame_count
+    {
+        warnings.push(format!(
+            "{}: video.shot_cuts has a cut at frame {last}, past the video's end ({} frames): \
+             it is ignored",
+            video_path.display(),
+            info.frame_count
+        ));
+    }
     let mut check = |field: &str, written: Option<String>, actual: String| {
         if let Some(written) = written
             && written != actual
