@@ -73,11 +73,31 @@ select_tool
 at 160 470; xdotool click 1
 shot select-tool 3
 # The help panel, from the Help menu.
-click 141 12; click 170 38
+click 186 12; click 215 38
 shot help
-click 141 12; click 170 38
+click 186 12; click 215 38
 # Playback of the whole clip from frame 0: the frame-time figure (written when it ends).
 click 26 814; sleep 6
 kill "$app" 2>/dev/null || true
 wait "$app" 2>/dev/null || true
 cat "$stats" 2>/dev/null || echo "no stats written"
+# Shot cuts: an edit of the demo (frames 0-39, 20 frames of FFmpeg's test pattern, frames
+# 60-99 mirrored) opened as a new video: the window finds the cuts by itself and draws them on
+# the timeline; the status says where they are.
+ffmpeg -v error -i assets/demo/cam01.mp4 -f lavfi -i testsrc2=size=1080x1920:rate=60 \
+  -i assets/demo/cam01.mp4 -filter_complex \
+  "[0:v]trim=end_frame=40,setsar=1,settb=1/60,setpts=N[a];[1:v]trim=end_frame=20,format=yuv420p,setsar=1,settb=1/60,setpts=N[b];[2:v]trim=start_frame=60:end_frame=100,hflip,setsar=1,settb=1/60,setpts=N[c];[a][b][c]concat=n=3:v=1[out]" \
+  -map "[out]" -r 60 -c:v libx264 -pix_fmt yuv420p "$work/edit.mp4"
+"$root/target/release/mocap-annotator" "$work/edit.mp4" 2>/dev/null &
+app=$!
+for _ in $(seq 60); do
+  xdotool search --name mocap-annotator >/dev/null 2>&1 && break
+  sleep 0.5
+done
+window=$(xdotool search --name mocap-annotator | head -1)
+xdotool windowsize "$window" 1600 900 windowmove "$window" 0 0
+sleep 10
+frame 50
+shot shot-cuts 3
+kill "$app" 2>/dev/null || true
+wait "$app" 2>/dev/null || true
