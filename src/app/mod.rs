@@ -93,6 +93,9 @@ struct Stats {
     frame_intervals_ms: Vec<f64>,
     edit_to_overlay_ms: Vec<f64>,
     edit_started: Option<Instant>,
+    /// An edit whose solution a frame has drawn, and that frame's number: the time is taken
+    /// when the next frame starts (the drawn frame has then been rendered and shown).
+    edit_drawn: Option<(Instant, u64)>,
 }
 
 /// A progress bar with what it measures, for the menu bar (laid out right to left).
@@ -704,9 +707,8 @@ impl AnnotatorApp {
                         .and_then(|s| s.actor_failures.first())
                         .map(describe_solve_error);
                     if let Some(started) = self.stats.edit_started.take() {
-                        self.stats
-                            .edit_to_overlay_ms
-                            .push(started.elapsed().as_secs_f64() * 1e3);
+                        self.stats.edit_drawn =
+                            Some((started, self.egui_ctx.cumulative_frame_nr()));
                     }
                 }
                 Err(error) => {
@@ -2572,6 +2574,15 @@ impl eframe::App for AnnotatorApp {
                 .push(now.duration_since(last).as_secs_f64() * 1e3);
         }
         self.stats.last_frame = Some(now);
+        // An edit's solution drawn by an earlier frame is on the screen now.
+        if let Some((started, drawn_by)) = self.stats.edit_drawn
+            && ctx.cumulative_frame_nr() > drawn_by
+        {
+            self.stats
+                .edit_to_overlay_ms
+                .push(now.duration_since(started).as_secs_f64() * 1e3);
+            self.stats.edit_drawn = None;
+        }
 
         // Files dropped on the window.
         let dropped: Vec<PathBuf> = ctx.input(|i| {
