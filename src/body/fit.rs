@@ -177,7 +177,7 @@ fn observation_residuals(
                 DepthOrder::Nearer => difference + HINT_MARGIN_M,
                 DepthOrder::Farther => HINT_MARGIN_M - difference,
             };
-            out[2 * Joint::COUNT + i] = smooth_hinge(violation / HINT_MARGIN_M);
+            out[2 * Joint::COUNT + i] = HINT_WEIGHT * smooth_hinge(violation / HINT_MARGIN_M);
         }
     }
     // No joint below the floor (1 cm scale).
@@ -207,6 +207,8 @@ fn observation_residuals(
 
 /// A depth hint's margin (m): the joint at least this much nearer or farther than its parent.
 const HINT_MARGIN_M: f64 = 0.02;
+/// The weight of a depth hint's violation.
+const HINT_WEIGHT: f64 = 10.0;
 /// The scale of the below-the-floor penalty (m).
 const FLOOR_SCALE_M: f64 = 0.01;
 /// The soft minimum's temperature over the ankles' heights (m).
@@ -368,7 +370,8 @@ fn observation_block(
                 DepthOrder::Nearer => (difference + HINT_MARGIN_M, 1.0),
                 DepthOrder::Farther => (HINT_MARGIN_M - difference, -1.0),
             };
-            let slope = smooth_hinge_slope(violation / HINT_MARGIN_M) * sign / HINT_MARGIN_M;
+            let slope =
+                HINT_WEIGHT * smooth_hinge_slope(violation / HINT_MARGIN_M) * sign / HINT_MARGIN_M;
             if slope != 0.0 {
                 let r = 2 * Joint::COUNT + i;
                 for parameter in 0..k {
