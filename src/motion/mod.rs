@@ -138,16 +138,29 @@ pub fn track_solution(
     let mut stats = TrackingStats::default();
     cache.start();
     // A moving camera first: its in-between cameras from the floor corners tracked in the
-    // video, which the joints' predictions are then projected with.
+    // video, which the joints' predictions are then projected with. One progress from 0 to
+    // the end: the corners take its first fifth (they are cheaper than the joints).
+    const FLOOR_SHARE: u64 = 5;
+    let moving = project.camera.motion == crate::project::CameraMotion::Moving;
+    let mut floor_progress = |done: u64, total: u64| progress(done, FLOOR_SHARE * total.max(1));
     let floor = floor_tracking::track_floor_cameras(
         project,
         clip,
         &mut solution.cameras,
         frames,
         &mut cache.floor,
-        progress,
+        &mut floor_progress,
     )
     .map_err(|_| SolveError::Cancelled)?;
+    let mut progress = |done: u64, total: u64| {
+        if moving {
+            // The joints take the other four fifths.
+            let total = total.max(1);
+            progress(total + (FLOOR_SHARE - 1) * done, FLOOR_SHARE * total)
+        } else {
+            progress(done, total)
+        }
+    };
     stats.camera_frames_tracked = floor.frames_tracked;
     stats.camera_frames_interpolated = floor.frames_interpolated;
     stats.frames_decoded += floor.frames_decoded;
