@@ -312,7 +312,7 @@ fn solve_with_video(
     let mut progress = |done: u64, total: u64| {
         let tenth = 10 * done / total.max(1);
         if tenth != last_tenth && started.elapsed().as_secs_f64() > 1.0 {
-            eprintln!("mocap-annotator: tracking: {done}/{total} frames");
+            eprintln!("mocap-annotator: tracking: {} %", 100 * done / total.max(1));
             last_tenth = tenth;
         }
         true

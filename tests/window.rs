@@ -515,6 +515,17 @@ fn non_square_pixels_are_shown_at_their_shape_and_kept_in_the_project() {
     assert!((harness.state().clip().unwrap().pixel_aspect - aspect).abs() < 1e-9);
     let shape = shown_shape(&harness);
     assert!((shape - 16.0 / 9.0).abs() < 0.01, "shown {shape}:1");
+    // Undo: the pixels are taken as square again, as `solve` would take the file.
+    harness.state_mut().undo();
+    harness.run_steps(2);
+    assert_eq!(
+        harness.state().document().unwrap().project.pixel_aspect(),
+        None
+    );
+    assert!((shown_shape(&harness) - 720.0 / 576.0).abs() < 0.01);
+    harness.state_mut().redo();
+    harness.run_steps(2);
+    assert!((shown_shape(&harness) - 16.0 / 9.0).abs() < 0.01);
     let project = dir.path().join("pal169.mocap.json");
     harness.state_mut().save_as(&project);
     drop(harness);

@@ -242,6 +242,8 @@ pub struct AnnotatorApp {
     stats_path: Option<PathBuf>,
     egui_ctx: egui::Context,
     overlay_export: Option<OverlayExport>,
+    /// The video whose pixel aspect was offered to the project (once per video).
+    aspect_offered_for: Option<PathBuf>,
     /// Shot cuts being detected in the video.
     cut_detection: Option<CutDetectionJob>,
     /// Detect the shot cuts once the video opens (a new project from a video).
@@ -401,6 +403,7 @@ impl AnnotatorApp {
             stats_path: std::env::var_os("MOCAP_ANNOTATOR_STATS").map(PathBuf::from),
             egui_ctx: ctx,
             overlay_export: None,
+            aspect_offered_for: None,
             cut_detection: None,
             detect_cuts_when_opened: false,
             inbetween_quality: None,
@@ -709,6 +712,8 @@ impl AnnotatorApp {
                     if let Some(started) = self.stats.edit_started.take() {
                         self.stats.edit_drawn =
                             Some((started, self.egui_ctx.cumulative_frame_nr()));
+                        // The next frame, which stops the clock, comes at once.
+                        self.egui_ctx.request_repaint();
                     }
                 }
                 Err(error) => {
@@ -1180,6 +1185,7 @@ impl AnnotatorApp {
     // ---------------------------------------------------------------------------------
 
     fn poll_video(&mut self) {
+        self.sync_pixel_aspect();
         // The project's field rate changed (an edit, undo or redo): the video is opened
         // again, and its clip (twice or half the frames) replaces the old one.
         let field_rate = self.doc.as_ref().is_some_and(|d| d.project.field_rate());
@@ -1263,20 +1269,7 @@ impl AnnotatorApp {
                 w.width, w.height, w.frame_count, clip.width, clip.height, clip.frame_count
             );
         }
-        // The stream's pixel aspect, when the project does not say: written in the project
-        // (the spec's pixels are square unless the project says otherwise), as an edit.
         let stream_aspect = clip.pixel_aspect;
-        let written_aspect = self.doc.as_ref().and_then(|d| d.project.pixel_aspect());
-        if written_aspect.is_none() && (stream_aspect - 1.0).abs() > 1e-9 {
-            self.apply_edit(EditScope::Everything, false, |p| {
-                if let Some(v) = p.video.as_mut() {
-                    v.pixel_aspect = Some(stream_aspect);
-                }
-            });
-        }
-        if let Some(known) = self.clip.as_mut() {
-            known.pixel_aspect = written_aspect.unwrap_or(stream_aspect);
-        }
         if self.clip.is_none() {
             self.clip = Some(clip);
             if let Some(doc) = self.doc.as_mut()
@@ -1298,6 +1291,30 @@ impl AnnotatorApp {
                 clip.width, clip.height, clip.fps, clip.frame_count
             );
         }
+        // The stream's pixel aspect, when the project does not say: offered once per video as
+        // an edit of the project (the spec's pixels are square unless the project says
+        // otherwise), which undo takes back; the clip's aspect follows the project.
+        let written_aspect = self.doc.as_ref().and_then(|d| d.project.pixel_aspect());
+        let video_path = self.video.as_ref().map(|v| v.path.clone());
+        if written_aspect.is_none()
+            && (stream_aspect - 1.0).abs() > 1e-9
+            && self.aspect_offered_for != video_path
+        {
+            self.aspect_offered_for = video_path;
+            self.apply_edit(EditScope::Everything, false, |p| {
+                if let Some(v) = p.video.as_mut() {
+                    v.pixel_aspect = Some(stream_aspect);
+                }
+            });
+            // (Not an edit of the user's to time.)
+            self.stats.edit_started = None;
+            self.status = format!(
+                "{} Its pixels are {stream_aspect:.3} times as wide as high: written in the \
+                 project (undo to treat them as square).",
+                self.status
+            );
+        }
+        self.sync_pixel_aspect();
         if std::mem::take(&mut self.detect_cuts_when_opened) {
             self.detect_shot_cuts();
         }
@@ -1450,6 +1467,15 @@ impl AnnotatorApp {
                 ..view
             },
             None => ViewTransform::fit_with_aspect(image, aspect, [rect.width(), rect.height()]),
+        }
+    }
+
+    /// The clip's pixel aspect is the project's (square when it does not say): after an
+    /// edit, an undo or a redo as after opening.
+    fn sync_pixel_aspect(&mut self) {
+        let written = self.doc.as_ref().and_then(|d| d.project.pixel_aspect());
+        if let Some(clip) = self.clip.as_mut() {
+            clip.pixel_aspect = written.unwrap_or(1.0);
         }
     }
 

@@ -91,11 +91,12 @@ impl VideoService {
 }
 
 impl Drop for VideoService {
+    /// Tells the thread to stop and lets it go: the window must not wait for a video that
+    /// is still being opened (the thread ends once it reads the request, or finds the
+    /// channel closed).
     fn drop(&mut self) {
         let _ = self.requests.send(Request::Stop);
-        if let Some(thread) = self.thread.take() {
-            let _ = thread.join();
-        }
+        drop(self.thread.take());
     }
 }
 
