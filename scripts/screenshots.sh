@@ -22,15 +22,20 @@ trap 'kill $app $xvfb 2>/dev/null || true; rm -rf "$work"' EXIT
 export DISPLAY="$display"
 sleep 1
 stats=$work/stats.json
-MOCAP_ANNOTATOR_STATS="$stats" "$root/target/release/mocap-annotator" "$work/balancing.mocap.json" 2>/dev/null &
-app=$!
-for _ in $(seq 60); do
-  xdotool search --name mocap-annotator >/dev/null 2>&1 && break
-  sleep 0.5
-done
-window=$(xdotool search --name mocap-annotator | head -1)
-xdotool windowsize "$window" 1600 900 windowmove "$window" 0 0
-sleep 8
+# Starts the program on $1 (its pid in $app), waits for its window, fills the screen with it
+# and gives it $2 seconds to open the file.
+launch() {
+  MOCAP_ANNOTATOR_STATS="$stats" "$root/target/release/mocap-annotator" "$1" 2>/dev/null &
+  app=$!
+  for _ in $(seq 60); do
+    xdotool search --name mocap-annotator >/dev/null 2>&1 && break
+    sleep 0.5
+  done
+  window=$(xdotool search --name mocap-annotator | head -1)
+  xdotool windowsize "$window" 1600 900 windowmove "$window" 0 0
+  sleep "$2"
+}
+launch "$work/balancing.mocap.json" 8
 shot() { sleep "${2:-2}"; import -window root "$out/$1.png"; echo "$out/$1.png"; }
 # Without a window manager Xvfb gives the window no keyboard focus, so the script uses the
 # mouse only: the tool buttons, the menus and the timeline.
@@ -88,15 +93,8 @@ ffmpeg -v error -i assets/demo/cam01.mp4 -f lavfi -i testsrc2=size=1080x1920:rat
   -i assets/demo/cam01.mp4 -filter_complex \
   "[0:v]trim=end_frame=40,setsar=1,settb=1/60,setpts=N[a];[1:v]trim=end_frame=20,format=yuv420p,setsar=1,settb=1/60,setpts=N[b];[2:v]trim=start_frame=60:end_frame=100,hflip,setsar=1,settb=1/60,setpts=N[c];[a][b][c]concat=n=3:v=1[out]" \
   -map "[out]" -r 60 -c:v libx264 -pix_fmt yuv420p "$work/edit.mp4"
-"$root/target/release/mocap-annotator" "$work/edit.mp4" 2>/dev/null &
-app=$!
-for _ in $(seq 60); do
-  xdotool search --name mocap-annotator >/dev/null 2>&1 && break
-  sleep 0.5
-done
-window=$(xdotool search --name mocap-annotator | head -1)
-xdotool windowsize "$window" 1600 900 windowmove "$window" 0 0
-sleep 10
+stats=$work/stats-cuts.json
+launch "$work/edit.mp4" 10
 frame 50
 shot shot-cuts 3
 kill "$app" 2>/dev/null || true

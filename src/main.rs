@@ -10,7 +10,7 @@ use clap::{Parser, Subcommand, ValueEnum};
 use mocap_annotator::eval::calibration::calibration_report;
 use mocap_annotator::export::angles_csv::{angles_csv, ergonomics_summary_json};
 use mocap_annotator::export::bvh::{BvhSettings, BvhUnit, RestPose, actor_bvh, bvh_file_stem};
-use mocap_annotator::export::overlay_video::{project_video_path, write_overlay_video};
+use mocap_annotator::export::overlay_video::write_overlay_video;
 use mocap_annotator::export::{
     cameras_json::cameras_json, joints_csv::joints_csv, write_file_atomic,
 };
@@ -294,7 +294,7 @@ fn solve_with_video(
     clip: &ClipInfo,
     no_tracking: bool,
 ) -> Result<Solution> {
-    let video = project_video_path(project, project_path).filter(|_| !no_tracking);
+    let video = project.video_file(project_path).filter(|_| !no_tracking);
     let Some(video) = video else {
         return Ok(solve_project(project, clip)?);
     };
@@ -351,14 +351,13 @@ fn detect_cuts_command(args: &DetectCutsArgs) -> Result<()> {
     }
     let (video, options) = match &project {
         Some(project) => {
-            let video = project_video_path(project, &args.input).with_context(|| {
+            let video = project.video_file(&args.input).with_context(|| {
                 format!(
                     "{}: the project has no video (video.path)",
                     args.input.display()
                 )
             })?;
-            let fps = project.video.as_ref().and_then(|v| v.fps).unwrap_or(25.0);
-            (video, source_options(project, fps))
+            (video, source_options(project, project.written_fps()))
         }
         None => (args.input.clone(), SourceOptions::frame_rate(25.0)),
     };

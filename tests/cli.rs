@@ -20,6 +20,8 @@ use nalgebra::{Matrix3, Point2, Point3, Rotation3, Vector3};
 use serde_json::{Value, json};
 use tempfile::TempDir;
 
+mod support;
+
 const BINARY: &str = env!("CARGO_BIN_EXE_mocap-annotator");
 const PROJECT_NAME: &str = "clip.mocap.json";
 const CAMERAS_NAME: &str = "cameras.json";
@@ -1306,28 +1308,7 @@ fn the_clip_is_read_from_the_video_and_a_wrong_value_reported() {
 fn an_interlaced_clip_at_field_rate_has_twice_the_frames() {
     let media = tempfile::TempDir::new().unwrap();
     let clip = media.path().join("576i.mpg");
-    let status = Command::new("ffmpeg")
-        .args([
-            "-v",
-            "error",
-            "-f",
-            "lavfi",
-            "-i",
-            "testsrc2=size=720x576:rate=50",
-        ])
-        .args([
-            "-frames:v",
-            "24",
-            "-vf",
-            "interlace=scan=tff",
-            "-flags",
-            "+ilme+ildct",
-        ])
-        .args(["-top", "1", "-c:v", "mpeg2video", "-b:v", "8M"])
-        .arg(&clip)
-        .status()
-        .unwrap();
-    assert!(status.success());
+    support::make_576i(&clip, 24, &[]);
     let corners = corners_seen_by(&truth(Motion::Static, 0));
     let mut document = project_with_keyframes(
         Motion::Static,

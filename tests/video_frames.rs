@@ -10,6 +10,9 @@ use std::process::Command;
 
 use mocap_annotator::video::{VideoDecoder, VideoError};
 
+mod support;
+use support::{make_576i, make_clip};
+
 const SHARED: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/../shared/data");
 
 fn clips() -> Vec<PathBuf> {
@@ -92,19 +95,6 @@ fn ffprobe_frame_count(path: &Path) -> u64 {
         .unwrap()
 }
 
-/// A clip made by FFmpeg from its moving test pattern: `source` (size and rate), `frames`
-/// frames, then `args` (filters and codec), written to `path`.
-fn make_clip(path: &Path, source: &str, frames: u32, args: &[&str]) {
-    let status = Command::new("ffmpeg")
-        .args(["-v", "error", "-f", "lavfi", "-i", source])
-        .args(["-frames:v", &frames.to_string()])
-        .args(args)
-        .arg(path)
-        .status()
-        .expect("ffmpeg runs");
-    assert!(status.success(), "{}", path.display());
-}
-
 /// Mean absolute difference per channel (the two paths convert YUV to RGB with the same
 /// swscale, so frames agree to rounding; a wrong frame differs by far more).
 fn mean_difference(a: &[u8], b: &[u8]) -> f64 {
@@ -163,25 +153,7 @@ fn interlaced_video_is_deinterlaced_as_ffmpeg_s_bwdif_does() {
     // a frame), so its frames are counted.
     for container in ["mpg", "ts", "avi"] {
         let clip = dir.path().join(format!("576i.{container}"));
-        make_clip(
-            &clip,
-            "testsrc2=size=720x576:rate=50",
-            40,
-            &[
-                "-vf",
-                "interlace=scan=tff",
-                "-flags",
-                "+ilme+ildct",
-                "-top",
-                "1",
-                "-c:v",
-                "mpeg2video",
-                "-b:v",
-                "8M",
-                "-g",
-                "12",
-            ],
-        );
+        make_576i(&clip, 40, &[]);
         let mut decoder = VideoDecoder::open(&clip).unwrap();
         let info = decoder.info().clone();
         assert!(info.interlaced, "{container}");
@@ -221,27 +193,7 @@ fn interlaced_video_at_field_rate_gives_every_field_as_ffmpeg_does() {
     // time, whose fields must still be found.)
     for (container, b_frames) in [("mpg", "0"), ("avi", "0"), ("mpg", "2")] {
         let clip = dir.path().join(format!("576i-bf{b_frames}.{container}"));
-        make_clip(
-            &clip,
-            "testsrc2=size=720x576:rate=50",
-            24,
-            &[
-                "-vf",
-                "interlace=scan=tff",
-                "-flags",
-                "+ilme+ildct",
-                "-top",
-                "1",
-                "-c:v",
-                "mpeg2video",
-                "-b:v",
-                "8M",
-                "-g",
-                "12",
-                "-bf",
-                b_frames,
-            ],
-        );
+        make_576i(&clip, 24, &["-bf", b_frames]);
         let mut decoder = VideoDecoder::open_with(&clip, true).unwrap();
         let info = decoder.info().clone();
         assert!(info.interlaced && info.field_rate, "{container}");

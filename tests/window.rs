@@ -17,6 +17,8 @@ use mocap_annotator::geometry::PinholeCamera;
 use mocap_annotator::project::{ClipInfo, load_project};
 use nalgebra::{Point2, Point3, Rotation3, Vector3};
 
+mod support;
+
 const CLIP: ClipInfo = ClipInfo {
     width: 1920,
     height: 1080,
@@ -362,28 +364,7 @@ fn field_rate_doubles_the_clip_and_moves_the_keyframes() {
     use mocap_annotator::project::Keyframe;
     let dir = tempfile::tempdir().unwrap();
     let clip = dir.path().join("576i.mpg");
-    let status = std::process::Command::new("ffmpeg")
-        .args([
-            "-v",
-            "error",
-            "-f",
-            "lavfi",
-            "-i",
-            "testsrc2=size=720x576:rate=50",
-        ])
-        .args([
-            "-frames:v",
-            "24",
-            "-vf",
-            "interlace=scan=tff",
-            "-flags",
-            "+ilme+ildct",
-        ])
-        .args(["-top", "1", "-c:v", "mpeg2video", "-b:v", "8M"])
-        .arg(&clip)
-        .status()
-        .unwrap();
-    assert!(status.success());
+    support::make_576i(&clip, 24, &[]);
     let mut harness = Harness::builder()
         .with_size([1400.0, 860.0])
         .with_max_steps(60)
@@ -460,27 +441,12 @@ fn field_rate_doubles_the_clip_and_moves_the_keyframes() {
 fn non_square_pixels_are_shown_at_their_shape_and_kept_in_the_project() {
     let dir = tempfile::tempdir().unwrap();
     let clip = dir.path().join("pal169.mpg");
-    let status = std::process::Command::new("ffmpeg")
-        .args([
-            "-v",
-            "error",
-            "-f",
-            "lavfi",
-            "-i",
-            "testsrc2=size=720x576:rate=25",
-        ])
-        .args([
-            "-frames:v",
-            "10",
-            "-vf",
-            "setsar=64/45",
-            "-c:v",
-            "mpeg2video",
-        ])
-        .arg(&clip)
-        .status()
-        .unwrap();
-    assert!(status.success());
+    support::make_clip(
+        &clip,
+        "testsrc2=size=720x576:rate=25",
+        10,
+        &["-vf", "setsar=64/45", "-c:v", "mpeg2video"],
+    );
     let aspect = 64.0 / 45.0;
     let open = |path: &std::path::Path| {
         let path = path.to_path_buf();

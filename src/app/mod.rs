@@ -489,12 +489,7 @@ impl AnnotatorApp {
                 Ok(doc) => {
                     self.recovery = recoverable_autosave(path, &doc.project);
                     let clip = doc.project.clip().ok();
-                    let video = doc
-                        .project
-                        .video
-                        .as_ref()
-                        .and_then(|v| v.path.clone())
-                        .map(|p| resolve_relative(path, &p));
+                    let video = doc.project.video_file(path);
                     self.install(doc, clip);
                     if let Some(video) = video {
                         self.start_video(&video);

@@ -31,17 +31,6 @@ pub enum OverlayVideoError {
     },
 }
 
-/// The video of a project, resolved against the project file's folder.
-pub fn project_video_path(project: &Project, project_path: &Path) -> Option<PathBuf> {
-    let video = project.video.as_ref()?.path.as_ref()?;
-    let p = Path::new(video);
-    Some(if p.is_absolute() {
-        p.to_path_buf()
-    } else {
-        project_path.parent().unwrap_or(Path::new(".")).join(p)
-    })
-}
-
 /// Writes the overlay video of `solution` to `path`; `progress(done, total)` after each frame.
 pub fn write_overlay_video(
     project: &Project,
@@ -51,7 +40,7 @@ pub fn write_overlay_video(
     path: &Path,
     progress: &mut dyn FnMut(u64, u64),
 ) -> Result<(), OverlayVideoError> {
-    let mut decoder = match project_video_path(project, project_path) {
+    let mut decoder = match project.video_file(project_path) {
         Some(video) => Some(VideoDecoder::open_with(&video, project.field_rate())?),
         None => None,
     };

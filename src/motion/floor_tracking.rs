@@ -27,7 +27,8 @@ use super::cameras::{FrameCamera, floor_views, interpolate_camera};
 use super::inbetween::Cancelled;
 use super::shots::Shots;
 use super::tracking::{
-    GrayFrames, GrayImage, PixelWindow, Pyramid, TrackStep, TrackerSettings, checked_step,
+    ChainedPoint, GrayFrames, GrayImage, PixelWindow, Pyramid, TrackStep, TrackerSettings,
+    checked_step,
 };
 
 /// A tracked camera must reproject its fused corners within this (RMS, square pixels).
@@ -333,21 +334,14 @@ fn track_span(
     Ok(FloorSpanTracks { corners })
 }
 
-/// One corner followed frame to frame, as [`super::tracking::track_chain`] does, but with the
+/// One corner followed frame to frame ([`ChainedPoint`], as the joints are), but with the
 /// pyramids of each step made over a window around the point where it is now: the camera's
-/// true motion may take a corner far from where the interpolated camera predicts it. Lost
-/// stays lost.
-struct Follower {
-    current: Point2<f64>,
-    confidence: f64,
-}
+/// true motion may take a corner far from where the interpolated camera predicts it.
+struct Follower(ChainedPoint);
 
 impl Follower {
     fn new(start: Point2<f64>) -> Follower {
-        Follower {
-            current: start,
-            confidence: 1.0,
-        }
+        Follower(ChainedPoint::new(start))
     }
 
     /// The point in `to`, from where it is in `from`; the search starts where the prediction
@@ -360,34 +354,16 @@ impl Follower {
         predicted_to: Point2<f64>,
         tracker: &TrackerSettings,
     ) -> Option<TrackStep> {
-        if self.confidence <= 0.0 {
+        if self.0.is_lost() {
             return None;
         }
-        let motion = predicted_to - predicted_from;
-        let guess = if motion.norm().is_finite() {
-            self.current + motion
-        } else {
-            self.current
-        };
-        let window =
-            PixelWindow::around([self.current, guess], SEARCH_MARGIN_PX, to.width, to.height);
+        let current = self.0.current;
+        let guess = self.0.guess(Some(&predicted_from), Some(&predicted_to));
+        let window = PixelWindow::around([current, guess], SEARCH_MARGIN_PX, to.width, to.height);
         let step = Pyramid::new(from, window, tracker.pyramid_levels())
             .zip(Pyramid::new(to, window, tracker.pyramid_levels()))
-            .and_then(|(a, b)| checked_step(&a, &b, &self.current, Some(&guess), tracker));
-        match step {
-            Some(step) if step.confidence > 0.0 => {
-                self.confidence = self.confidence.min(step.confidence);
-                self.current = step.point_in_image;
-                Some(TrackStep {
-                    confidence: self.confidence,
-                    ..step
-                })
-            }
-            _ => {
-                self.confidence = 0.0;
-                None
-            }
-        }
+            .and_then(|(a, b)| checked_step(&a, &b, &current, Some(&guess), tracker));
+        self.0.advance(step)
     }
 }
 

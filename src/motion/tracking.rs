@@ -593,37 +593,76 @@ pub fn track_chain(
     settings: &TrackerSettings,
 ) -> Vec<Option<TrackStep>> {
     let mut out = Vec::with_capacity(pyramids.len().saturating_sub(1));
-    let mut current = *start;
-    let mut confidence: f64 = 1.0;
+    let mut point = ChainedPoint::new(*start);
     for i in 1..pyramids.len() {
-        if confidence <= 0.0 {
+        if point.is_lost() {
             out.push(None);
             continue;
         }
-        // Search from where the prediction moved the point since the last frame.
-        let guess = match (predicted.get(i - 1), predicted.get(i)) {
-            (Some(a), Some(b)) if (b - a).norm().is_finite() => current + (b - a),
-            _ => current,
-        };
-        match checked_step(
+        let guess = point.guess(predicted.get(i - 1), predicted.get(i));
+        let step = checked_step(
             pyramids[i - 1],
             pyramids[i],
-            &current,
+            &point.current,
             Some(&guess),
             settings,
-        ) {
-            Some(step) if step.confidence > 0.0 => {
-                confidence = confidence.min(step.confidence);
-                current = step.point_in_image;
-                out.push(Some(TrackStep { confidence, ..step }));
+        );
+        out.push(point.advance(step));
+    }
+    out
+}
+
+/// A point followed frame to frame, as [`track_chain`] follows it: where it is now, and the
+/// least confidence of its steps so far (once a step fails, it is lost for good).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ChainedPoint {
+    pub current: Point2<f64>,
+    confidence: f64,
+}
+
+impl ChainedPoint {
+    pub fn new(start: Point2<f64>) -> ChainedPoint {
+        ChainedPoint {
+            current: start,
+            confidence: 1.0,
+        }
+    }
+
+    pub fn is_lost(&self) -> bool {
+        self.confidence <= 0.0
+    }
+
+    /// Where to search in the next frame: the point moved as the prediction moves from
+    /// `predicted_from` to `predicted_to` (not moved where either is missing or not finite).
+    pub fn guess(
+        &self,
+        predicted_from: Option<&Point2<f64>>,
+        predicted_to: Option<&Point2<f64>>,
+    ) -> Point2<f64> {
+        match (predicted_from, predicted_to) {
+            (Some(a), Some(b)) if (b - a).norm().is_finite() => self.current + (b - a),
+            _ => self.current,
+        }
+    }
+
+    /// Takes one checked step ([`checked_step`]): the step as the track records it (its
+    /// confidence the least so far), or None when it failed (the point is then lost).
+    pub fn advance(&mut self, step: Option<TrackStep>) -> Option<TrackStep> {
+        match step {
+            Some(step) if step.confidence > 0.0 && !self.is_lost() => {
+                self.confidence = self.confidence.min(step.confidence);
+                self.current = step.point_in_image;
+                Some(TrackStep {
+                    confidence: self.confidence,
+                    ..step
+                })
             }
             _ => {
-                confidence = 0.0;
-                out.push(None);
+                self.confidence = 0.0;
+                None
             }
         }
     }
-    out
 }
 
 #[cfg(test)]

@@ -308,6 +308,29 @@ impl Project {
         self.video.as_ref().and_then(|video| video.path.as_deref())
     }
 
+    /// The video file, resolved against the folder of the project file at `project_path`.
+    pub fn video_file(&self, project_path: &std::path::Path) -> Option<std::path::PathBuf> {
+        let video = std::path::Path::new(self.video_path()?);
+        Some(if video.is_absolute() {
+            video.to_path_buf()
+        } else {
+            project_path
+                .parent()
+                .unwrap_or(std::path::Path::new("."))
+                .join(video)
+        })
+    }
+
+    /// The frame rate the project writes, where it is a rate (a folder of images has none of
+    /// its own); 25 otherwise.
+    pub fn written_fps(&self) -> f64 {
+        self.video
+            .as_ref()
+            .and_then(|v| v.fps)
+            .filter(|fps| fps.is_finite() && *fps > 0.0)
+            .unwrap_or(25.0)
+    }
+
     /// The shot cuts (`video.shot_cuts`): the first frames of the shots after the first.
     pub fn shot_cuts(&self) -> &[u64] {
         self.video.as_ref().map_or(&[], |video| &video.shot_cuts)

@@ -9,7 +9,6 @@ use std::path::Path;
 use thiserror::Error;
 
 use super::{FrameSource, SourceOptions, VideoError, VideoInfo};
-use crate::export::overlay_video::project_video_path;
 use crate::project::{ClipInfo, Project, ProjectError, check_keyframes_in_clip};
 
 /// The clip of a project and what was noticed on the way.
@@ -50,20 +49,14 @@ pub fn source_options(project: &Project, clip_fps: f64) -> SourceOptions {
 /// The clip of `project` (loaded from `project_path`): see the module doc.
 pub fn clip_of_project(project: &Project, project_path: &Path) -> Result<ProjectClip, ClipError> {
     let written = project.clip();
-    let Some(video_path) = project_video_path(project, project_path) else {
+    let Some(video_path) = project.video_file(project_path) else {
         return Ok(ProjectClip {
             clip: written?,
             video: None,
             warnings: Vec::new(),
         });
     };
-    let folder_fps = project
-        .video
-        .as_ref()
-        .and_then(|v| v.fps)
-        .filter(|fps| fps.is_finite() && *fps > 0.0)
-        .unwrap_or(25.0);
-    let opened = FrameSource::probe(&video_path, source_options(project, folder_fps));
+    let opened = FrameSource::probe(&video_path, source_options(project, project.written_fps()));
     match opened {
         Ok(info) => {
             check_keyframes_in_clip(project, project_path, info.frame_count)?;
