@@ -48,8 +48,8 @@ pub struct VideoDecoder {
     stream_index: usize,
     time_base: Rational,
     decoder: ffmpeg::decoder::Video,
-    scaler: Option<(scaling::Context, Pixel, u32, u32)>,
-    gray_scaler: Option<(scaling::Context, Pixel, u32, u32)>,
+    scaler: Option<Converter>,
+    gray_scaler: Option<Converter>,
     /// Timestamp of every frame, in presentation order.
     frame_pts: Vec<i64>,
     /// Timestamps of the key packets, sorted.
@@ -502,26 +502,41 @@ impl VideoDecoder {
     /// `decoded` converted to `target` (RGBA or GRAY8) by a cached scaler: width, height and
     /// rows without padding, before rotation.
     fn convert(
-        scaler: &mut Option<(scaling::Context, Pixel, u32, u32)>,
+        scaler: &mut Option<Converter>,
         decoded: &frame::Video,
         target: Pixel,
         bytes_per_pixel: usize,
     ) -> Result<(u32, u32, Vec<u8>), ffmpeg::Error> {
         let (format, w, h) = (decoded.format(), decoded.width(), decoded.height());
-        let rebuild =
-            !matches!(&*scaler, Some((_, f, sw, sh)) if *f == format && *sw == w && *sh == h);
-        if rebuild {
-            let context =
-                scaling::Context::get(format, w, h, target, w, h, scaling::Flags::BILINEAR)?;
-            *scaler = Some((context, format, w, h));
-        }
-        let mut converted = frame::Video::empty();
-        if let Some((context, ..)) = scaler {
-            context.run(decoded, &mut converted)?;
-        }
+        let converter = match scaler.take() {
+            Some(c) if c.source == (format, w, h) => scaler.insert(c),
+            _ => scaler.insert(Converter {
+                context: scaling::Context::get(
+                    format,
+                    w,
+                    h,
+                    target,
+                    w,
+                    h,
+                    scaling::Flags::BILINEAR,
+                )?,
+                source: (format, w, h),
+                converted: frame::Video::empty(),
+            }),
+        };
+        // The converted frame is kept: swscale writes into the same memory every time
+        // (a fresh 8 MB buffer a 1080p frame costs its page faults, as much as the decode).
+        converter.context.run(decoded, &mut converter.converted)?;
+        let converted = &converter.converted;
         let stride = converted.stride(0);
         let row = bytes_per_pixel * w as usize;
         let data = converted.data(0);
+        if stride == row {
+            return match data.get(..row * h as usize) {
+                Some(all) => Ok((w, h, all.to_vec())),
+                None => Err(ffmpeg::Error::InvalidData),
+            };
+        }
         let mut pixels = Vec::with_capacity(row * h as usize);
         for y in 0..h as usize {
             let start = y * stride;
@@ -752,6 +767,13 @@ impl VideoDecoder {
 
 /// Width, height and the tightly packed bytes of one image plane.
 type Plane = (u32, u32, Vec<u8>);
+
+/// A scaler from one source format and size, with the frame it writes into.
+struct Converter {
+    context: scaling::Context,
+    source: (Pixel, u32, u32),
+    converted: frame::Video,
+}
 
 /// The luma plane of an 8-bit YUV frame as it is (no scaling: the tracker is blind to the
 /// limited range's offset and gain), or None for other pixel formats, which go through
