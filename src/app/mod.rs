@@ -96,6 +96,17 @@ struct Stats {
     /// An edit whose solution a frame has drawn, and that frame's number: the time is taken
     /// when the next frame starts (the drawn frame has then been rendered and shown).
     edit_drawn: Option<(Instant, u64)>,
+    /// Where the current playback's intervals start in `frame_intervals_ms`.
+    playback_start: usize,
+    /// Each finished playback's frame count and median interval (the first play of a clip
+    /// decodes as it goes; a second finds the frames in the cache).
+    playbacks: Vec<(usize, f64)>,
+}
+
+fn median_ms(values: &[f64]) -> f64 {
+    let mut values = values.to_vec();
+    values.sort_by(f64::total_cmp);
+    values.get(values.len() / 2).copied().unwrap_or(f64::NAN)
 }
 
 /// A progress bar with what it measures, for the menu bar (laid out right to left).
@@ -1420,6 +1431,7 @@ impl AnnotatorApp {
         if frame >= clip.frame_count {
             self.frame = clip.frame_count.saturating_sub(1);
             self.playback = None;
+            self.end_playback_stats();
             self.write_stats();
         } else {
             self.frame = frame;
@@ -1430,10 +1442,12 @@ impl AnnotatorApp {
     pub fn toggle_playback(&mut self) {
         self.playback = match self.playback {
             Some(_) => {
+                self.end_playback_stats();
                 self.write_stats();
                 None
             }
             None => {
+                self.stats.playback_start = self.stats.frame_intervals_ms.len();
                 let last = self.clip.map_or(0, |c| c.frame_count.saturating_sub(1));
                 if self.frame >= last {
                     self.frame = 0;
@@ -1482,19 +1496,33 @@ impl AnnotatorApp {
             .unwrap_or(1.0)
     }
 
+    fn end_playback_stats(&mut self) {
+        let intervals = self
+            .stats
+            .frame_intervals_ms
+            .get(self.stats.playback_start..)
+            .unwrap_or_default();
+        if !intervals.is_empty() {
+            let entry = (intervals.len(), median_ms(intervals));
+            self.stats.playbacks.push(entry);
+        }
+    }
+
     fn write_stats(&self) {
         let Some(path) = &self.stats_path else { return };
-        let median = |v: &[f64]| {
-            let mut v = v.to_vec();
-            v.sort_by(f64::total_cmp);
-            v.get(v.len() / 2).copied().unwrap_or(f64::NAN)
-        };
+        let playbacks: Vec<String> = self
+            .stats
+            .playbacks
+            .iter()
+            .map(|(frames, median)| format!("[{frames}, {median:.2}]"))
+            .collect();
         let text = format!(
-            "{{\"frames\": {}, \"frame_interval_median_ms\": {:.2}, \"edits\": {}, \"edit_to_overlay_median_ms\": {:.2}}}\n",
+            "{{\"frames\": {}, \"frame_interval_median_ms\": {:.2}, \"playbacks_frames_median_ms\": [{}], \"edits\": {}, \"edit_to_overlay_median_ms\": {:.2}}}\n",
             self.stats.frame_intervals_ms.len(),
-            median(&self.stats.frame_intervals_ms),
+            median_ms(&self.stats.frame_intervals_ms),
+            playbacks.join(", "),
             self.stats.edit_to_overlay_ms.len(),
-            median(&self.stats.edit_to_overlay_ms),
+            median_ms(&self.stats.edit_to_overlay_ms),
         );
         let _ = write_file_atomic(path, text.as_bytes());
     }
