@@ -499,3 +499,72 @@ fn non_square_pixels_are_shown_at_their_shape_and_kept_in_the_project() {
     assert!((reopened.state().clip().unwrap().pixel_aspect - aspect).abs() < 1e-9);
     assert!((shown_shape(&reopened) - 16.0 / 9.0).abs() < 0.01);
 }
+
+/// Slow motion and looping: `-` slows the playback down, `L` loops it over the current shot,
+/// and both are shown in the timeline; a looping playback of a short shot comes back to its
+/// first frame instead of stopping.
+#[test]
+fn playback_runs_slower_and_loops_over_the_shot() {
+    use egui_kittest::kittest::Queryable as _;
+    let (_dir, path) = demo_copy();
+    let mut harness = Harness::builder()
+        .with_size([1400.0, 860.0])
+        .with_max_steps(60)
+        .wgpu()
+        .build_eframe(|cc| AnnotatorApp::new(cc, Some(&path)));
+    let deadline = std::time::Instant::now() + Duration::from_secs(30);
+    while harness.state().clip().is_none() {
+        assert!(
+            std::time::Instant::now() < deadline,
+            "the demo never opened"
+        );
+        harness.step();
+    }
+    let fps = harness.state().clip().unwrap().fps;
+    harness.key_press(egui::Key::Minus);
+    harness.key_press(egui::Key::Minus);
+    harness.run_steps(2);
+    assert_eq!(harness.state().playback_speed(), 0.25);
+    assert!(
+        harness.query_by_value("0.25×").is_some() || harness.query_by_label("0.25×").is_some(),
+        "the timeline does not show the speed"
+    );
+    harness.key_press(egui::Key::L);
+    harness.run_steps(1);
+    assert!(harness.state().loops_playback());
+
+    // From frame 0 at a quarter of 60 fps: about 15 frames a second.
+    harness.key_press(egui::Key::Space);
+    let started = std::time::Instant::now();
+    while started.elapsed() < Duration::from_millis(1000) {
+        harness.step();
+        std::thread::sleep(Duration::from_millis(10));
+    }
+    assert!(harness.state().is_playing());
+    let reached = harness.state().current_frame();
+    let expected = (started.elapsed().as_secs_f64() * fps * 0.25) as u64;
+    assert!(
+        reached >= 5 && reached <= expected + 2,
+        "frame {reached} after 1 s at 0.25× (at most {expected} expected)"
+    );
+
+    // At 2× from near the end of the clip (one shot): past its last frame it starts again.
+    let last = harness.state().clip().unwrap().frame_count - 1;
+    harness.key_press(egui::Key::Space);
+    harness.run_steps(1);
+    harness.state_mut().set_speed_index(5);
+    harness.state_mut().set_frame(last - 5);
+    harness.key_press(egui::Key::Space);
+    let started = std::time::Instant::now();
+    let mut came_back = false;
+    while started.elapsed() < Duration::from_secs(5) && !came_back {
+        harness.step();
+        came_back = harness.state().current_frame() < last - 5;
+        std::thread::sleep(Duration::from_millis(10));
+    }
+    assert!(
+        came_back,
+        "the looping playback never came back to the start"
+    );
+    assert!(harness.state().is_playing());
+}

@@ -12,10 +12,12 @@
 
 pub mod cut_detection_job;
 pub mod document;
+pub mod playback;
 pub mod solver;
 pub mod tools;
 pub mod view3d;
 
+use playback::{NORMAL_SPEED, Playback, PlaybackStep, SPEEDS, describe_speed};
 use std::collections::BTreeSet;
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
@@ -77,13 +79,6 @@ struct VideoState {
     /// The latest decoded frame (maybe not the current one while decoding catches up).
     shown: Option<(u64, Arc<RgbaFrame>)>,
     requested: Option<u64>,
-}
-
-/// Playback at the clip's rate.
-#[derive(Debug, Clone, Copy)]
-struct Playback {
-    started: Instant,
-    from_frame: u64,
 }
 
 /// Interface timings, for the README's figures (`MOCAP_ANNOTATOR_STATS=file`).
@@ -223,6 +218,10 @@ pub struct AnnotatorApp {
     video: Option<VideoState>,
     frame: u64,
     playback: Option<Playback>,
+    /// Index in [`SPEEDS`] of the playback speed.
+    speed_index: usize,
+    /// Playback starts again at the current shot's first frame when it passes its last.
+    loop_playback: bool,
     tool: Tool,
     actor: usize,
     reference: usize,
@@ -388,6 +387,8 @@ impl AnnotatorApp {
             video: None,
             frame: 0,
             playback: None,
+            speed_index: NORMAL_SPEED,
+            loop_playback: false,
             tool: Tool::Floor,
             actor: 0,
             reference: 0,
@@ -1426,16 +1427,36 @@ impl AnnotatorApp {
         let (Some(playback), Some(clip)) = (self.playback, self.clip) else {
             return;
         };
-        let elapsed = playback.started.elapsed().as_secs_f64();
-        let frame = playback.from_frame + (elapsed * clip.fps) as u64;
-        if frame >= clip.frame_count {
-            self.frame = clip.frame_count.saturating_sub(1);
-            self.playback = None;
-            self.end_playback_stats();
-            self.write_stats();
-        } else {
-            self.frame = frame;
-            self.egui_ctx.request_repaint();
+        let range = self.playback_range(clip.frame_count);
+        match playback.step(clip.fps, &range, self.loop_playback, Instant::now()) {
+            PlaybackStep::Frame(frame, next_due) => {
+                self.frame = frame;
+                // No faster than the clip's frames come (a slow playback idles between).
+                self.egui_ctx.request_repaint_after(next_due);
+            }
+            PlaybackStep::Restart(first) => {
+                self.frame = first;
+                self.playback = Some(Playback::new(first, playback.speed, Instant::now()));
+                self.egui_ctx.request_repaint();
+            }
+            PlaybackStep::End(last) => {
+                self.frame = last;
+                self.playback = None;
+                self.end_playback_stats();
+                self.write_stats();
+            }
+        }
+    }
+
+    /// The frames a playback from the current frame runs over: the current shot when
+    /// looping, else to the clip's end.
+    fn playback_range(&self, frame_count: u64) -> std::ops::Range<u64> {
+        match &self.doc {
+            Some(doc) if self.loop_playback => {
+                let shots = Shots::of_project(&doc.project, frame_count);
+                shots.range(shots.shot_of(self.frame))
+            }
+            _ => 0..frame_count,
         }
     }
 
@@ -1448,16 +1469,49 @@ impl AnnotatorApp {
             }
             None => {
                 self.stats.playback_start = self.stats.frame_intervals_ms.len();
-                let last = self.clip.map_or(0, |c| c.frame_count.saturating_sub(1));
-                if self.frame >= last {
-                    self.frame = 0;
+                let range = self.playback_range(self.clip.map_or(0, |c| c.frame_count));
+                if self.frame + 1 >= range.end {
+                    self.frame = if self.loop_playback { range.start } else { 0 };
                 }
-                Some(Playback {
-                    started: Instant::now(),
-                    from_frame: self.frame,
-                })
+                Some(Playback::new(
+                    self.frame,
+                    self.playback_speed(),
+                    Instant::now(),
+                ))
             }
         };
+    }
+
+    /// The playback speed, as a fraction of the clip's rate.
+    pub fn playback_speed(&self) -> f64 {
+        SPEEDS.get(self.speed_index).copied().unwrap_or(1.0)
+    }
+
+    /// Sets the playback speed to `SPEEDS[index]` (clamped); a playback under way goes on
+    /// from the current frame at the new speed.
+    pub fn set_speed_index(&mut self, index: usize) {
+        self.speed_index = index.min(SPEEDS.len() - 1);
+        if self.playback.is_some() {
+            self.playback = Some(Playback::new(
+                self.frame,
+                self.playback_speed(),
+                Instant::now(),
+            ));
+        }
+        self.status = format!("Playback at {}", describe_speed(self.playback_speed()));
+    }
+
+    pub fn set_loop_playback(&mut self, looping: bool) {
+        self.loop_playback = looping;
+        self.status = if looping {
+            "Playback loops over the current shot".into()
+        } else {
+            "Playback stops at the end of the clip".into()
+        };
+    }
+
+    pub fn loops_playback(&self) -> bool {
+        self.loop_playback
     }
 
     pub fn is_playing(&self) -> bool {
@@ -1561,6 +1615,15 @@ impl AnnotatorApp {
         }
         if pressed(Key::Space, Modifiers::NONE) {
             self.toggle_playback();
+        }
+        if pressed(Key::L, Modifiers::NONE) {
+            self.set_loop_playback(!self.loop_playback);
+        }
+        if pressed(Key::Minus, Modifiers::NONE) {
+            self.set_speed_index(self.speed_index.saturating_sub(1));
+        }
+        if pressed(Key::Equals, Modifiers::NONE) || pressed(Key::Plus, Modifiers::NONE) {
+            self.set_speed_index(self.speed_index + 1);
         }
         let step = |app: &mut AnnotatorApp, delta: i64| {
             app.playback = None;
@@ -2235,6 +2298,28 @@ impl AnnotatorApp {
             {
                 self.toggle_playback();
             }
+            let mut speed_index = self.speed_index;
+            egui::ComboBox::from_id_salt("playback speed")
+                .width(56.0)
+                .selected_text(describe_speed(self.playback_speed()))
+                .show_ui(ui, |ui| {
+                    for (i, speed) in SPEEDS.iter().enumerate() {
+                        ui.selectable_value(&mut speed_index, i, describe_speed(*speed));
+                    }
+                })
+                .response
+                .on_hover_text("Playback speed (- and =)");
+            if speed_index != self.speed_index {
+                self.set_speed_index(speed_index);
+            }
+            let mut looping = self.loop_playback;
+            if ui
+                .checkbox(&mut looping, "Loop")
+                .on_hover_text("Play the current shot over and over (L)")
+                .changed()
+            {
+                self.set_loop_playback(looping);
+            }
             ui.label(format!(
                 "frame {} / {}   {:.2} s",
                 self.frame,
@@ -2523,6 +2608,8 @@ pub const SHORTCUTS: &[(&str, &str)] = &[
     ("Ctrl+Z / Ctrl+Shift+Z", "undo / redo"),
     ("Ctrl+Q", "quit (asks to save unsaved changes)"),
     ("Space", "play / pause"),
+    ("-  =", "slower / faster playback (0.1× to 2×)"),
+    ("L", "loop the playback over the current shot (or not)"),
     ("Left Right", "previous / next frame (Shift: 10 frames)"),
     ("PgUp PgDn  [ ]", "previous / next key-frame"),
     ("Home End", "first / last frame"),
