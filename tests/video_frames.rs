@@ -324,3 +324,68 @@ fn the_sample_aspect_ratio_is_read() {
         assert!((found - expected).abs() < 1e-6, "{name}: {found}");
     }
 }
+
+/// A frame reduced for a view that shows it smaller is the full frame averaged over 2 × 2 or
+/// 4 × 4 pixels, read in order and after a seek; odd sizes are rounded up.
+#[test]
+fn reduced_frames_are_the_full_frames_averaged() {
+    let dir = tempfile::tempdir().unwrap();
+    let clip = dir.path().join("even.mp4");
+    // A key frame every 10, B-frames.
+    make_clip(
+        &clip,
+        "testsrc2=size=320x240:rate=25",
+        30,
+        &[
+            "-c:v", "libx264", "-pix_fmt", "yuv444p", "-g", "10", "-bf", "2",
+        ],
+    );
+    let mut decoder = VideoDecoder::open(&clip).unwrap();
+    for (index, reduction) in [(3u64, 2u32), (4, 4), (25, 2), (7, 1)] {
+        let full = decoder.frame(index, &mut |_, _| {}).unwrap();
+        let reduced = decoder
+            .frame_reduced(index, reduction, &mut |_, _| {})
+            .unwrap();
+        let r = reduction as usize;
+        let (w, h) = (full.width as usize / r, full.height as usize / r);
+        assert_eq!(
+            (reduced.width as usize, reduced.height as usize),
+            (w, h),
+            "frame {index} / {reduction}"
+        );
+        let mut error = 0.0;
+        for y in 0..h {
+            for x in 0..w {
+                for c in 0..3 {
+                    let mut sum = 0.0;
+                    for dy in 0..r {
+                        for dx in 0..r {
+                            let at = ((y * r + dy) * full.width as usize + x * r + dx) * 4 + c;
+                            sum += f64::from(full.pixels[at]);
+                        }
+                    }
+                    let got = f64::from(reduced.pixels[(y * w + x) * 4 + c]);
+                    error += (got - sum / (r * r) as f64).abs();
+                }
+            }
+        }
+        let mean_error = error / (w * h * 3) as f64;
+        assert!(
+            mean_error < 2.0,
+            "frame {index} reduced {reduction}: {mean_error:.2} levels from the box average"
+        );
+    }
+    let odd = dir.path().join("odd.mp4");
+    make_clip(
+        &odd,
+        "testsrc2=size=320x240:rate=25",
+        3,
+        &["-vf", "scale=325:243", "-c:v", "libx264", "-pix_fmt", "yuv444p"],
+    );
+    let mut decoder = VideoDecoder::open(&odd).unwrap();
+    let full = decoder.frame(1, &mut |_, _| {}).unwrap();
+    let reduced = decoder.frame_reduced(1, 4, &mut |_, _| {}).unwrap();
+    assert_eq!((full.width, full.height), (325, 243));
+    assert_eq!((reduced.width, reduced.height), (82, 61));
+    assert_eq!(reduced.pixels.len(), 82 * 61 * 4);
+}

@@ -76,9 +76,21 @@ struct VideoState {
     service: VideoService,
     info: Option<VideoInfo>,
     error: Option<String>,
-    /// The latest decoded frame (maybe not the current one while decoding catches up).
-    shown: Option<(u64, Arc<RgbaFrame>)>,
-    requested: Option<u64>,
+    /// The latest decoded frame (maybe not the current one while decoding catches up), and
+    /// the factor its width and height were divided by.
+    shown: Option<(u64, u32, Arc<RgbaFrame>)>,
+    /// The frame and reduction last asked for.
+    requested: Option<(u64, u32)>,
+}
+
+/// The factor (1, 2 or 4) by which a frame shown `scale` screen pixels per image pixel can
+/// be reduced without losing a pixel on the screen.
+fn display_reduction(scale: f32) -> u32 {
+    match scale {
+        s if s.is_finite() && s > 0.0 && s <= 0.25 => 4,
+        s if s.is_finite() && s > 0.0 && s <= 0.5 => 2,
+        _ => 1,
+    }
 }
 
 /// Interface timings, for the README's figures (`MOCAP_ANNOTATOR_STATS=file`).
@@ -222,6 +234,9 @@ pub struct AnnotatorApp {
     speed_index: usize,
     /// Playback starts again at the current shot's first frame when it passes its last.
     loop_playback: bool,
+    /// The factor by which the video view can take its frames reduced (see
+    /// [`display_reduction`]), from its last drawing.
+    display_reduction: u32,
     tool: Tool,
     actor: usize,
     reference: usize,
@@ -389,6 +404,7 @@ impl AnnotatorApp {
             playback: None,
             speed_index: NORMAL_SPEED,
             loop_playback: false,
+            display_reduction: 1,
             tool: Tool::Floor,
             actor: 0,
             reference: 0,
@@ -1244,19 +1260,23 @@ impl AnnotatorApp {
                     video.error = Some(error.to_string());
                     self.status = error.to_string();
                 }
-                FrameReply::Frame { frame, result } => match result {
+                FrameReply::Frame {
+                    frame,
+                    reduction,
+                    result,
+                } => match result {
                     Ok(image) => {
-                        video.shown = Some((frame, image));
+                        video.shown = Some((frame, reduction, image));
                         video.error = None;
                     }
                     Err(error) => video.error = Some(error.to_string()),
                 },
             }
         }
-        let want = self.frame;
+        let want = (self.frame, self.display_reduction);
         if video.info.is_some() && video.requested != Some(want) {
             let ahead = if self.playback.is_some() { 30 } else { 4 };
-            let _ = video.service.request(want, ahead);
+            let _ = video.service.request_reduced(want.0, ahead, want.1);
             video.requested = Some(want);
         }
         if let Some((clip, codec)) = opened {
@@ -2125,7 +2145,11 @@ impl AnnotatorApp {
             .video
             .as_ref()
             .and_then(|v| v.shown.as_ref())
-            .map(|(f, image)| (*f, Arc::clone(image)));
+            // The texture's key: the frame and its reduction.
+            .map(|(f, reduction, image)| (f << 3 | u64::from(*reduction), Arc::clone(image)));
+        // The frames asked for from now on: no larger than the view shows them.
+        let [scale_x, scale_y] = transform.scaled(ppp).scales();
+        self.display_reduction = display_reduction(scale_x.max(scale_y));
         let scene = ViewScene {
             viewport_px: [rect.width() * ppp, rect.height() * ppp],
             transform: transform.scaled(ppp),
@@ -2814,4 +2838,23 @@ pub fn run_window(file: Option<&Path>) -> Result<(), eframe::Error> {
         options,
         Box::new(move |cc| Ok(Box::new(AnnotatorApp::new(cc, file.as_deref())))),
     )
+}
+
+#[cfg(test)]
+mod tests {
+    use super::display_reduction;
+
+    #[test]
+    fn frames_are_reduced_only_as_far_as_the_view_shrinks_them() {
+        assert_eq!(display_reduction(1.0), 1);
+        assert_eq!(display_reduction(0.51), 1);
+        assert_eq!(display_reduction(0.5), 2);
+        assert_eq!(display_reduction(0.3), 2);
+        assert_eq!(display_reduction(0.25), 4);
+        assert_eq!(display_reduction(0.01), 4);
+        assert_eq!(display_reduction(4.0), 1);
+        for absurd in [0.0, -1.0, f32::NAN, f32::INFINITY] {
+            assert_eq!(display_reduction(absurd), 1, "{absurd}");
+        }
+    }
 }

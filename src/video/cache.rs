@@ -9,13 +9,17 @@ use super::RgbaFrame;
 /// The default cap of the frame cache, in bytes.
 pub const DEFAULT_CACHE_BYTES: usize = 1 << 30;
 
-/// Decoded frames by index.
+/// A cached frame: its index, and the factor its width and height were divided by (1 for
+/// the frame at full size).
+pub type FrameKey = (u64, u32);
+
+/// Decoded frames by index and reduction.
 #[derive(Debug)]
 pub struct FrameCache {
     cap_bytes: usize,
     bytes: usize,
     tick: u64,
-    frames: HashMap<u64, (Arc<RgbaFrame>, u64)>,
+    frames: HashMap<FrameKey, (Arc<RgbaFrame>, u64)>,
 }
 
 impl FrameCache {
@@ -29,7 +33,7 @@ impl FrameCache {
     }
 
     /// The frame, if cached (it becomes the most recently used).
-    pub fn get(&mut self, index: u64) -> Option<Arc<RgbaFrame>> {
+    pub fn get(&mut self, index: FrameKey) -> Option<Arc<RgbaFrame>> {
         self.tick += 1;
         let tick = self.tick;
         self.frames.get_mut(&index).map(|(frame, used)| {
@@ -38,13 +42,13 @@ impl FrameCache {
         })
     }
 
-    pub fn contains(&self, index: u64) -> bool {
+    pub fn contains(&self, index: FrameKey) -> bool {
         self.frames.contains_key(&index)
     }
 
     /// Adds a frame, evicting the least recently used ones beyond the cap (the newest frame
     /// always stays, even alone over the cap).
-    pub fn insert(&mut self, index: u64, frame: Arc<RgbaFrame>) {
+    pub fn insert(&mut self, index: FrameKey, frame: Arc<RgbaFrame>) {
         self.tick += 1;
         self.bytes += frame.byte_size();
         if let Some((old, _)) = self.frames.insert(index, (frame, self.tick)) {
@@ -93,20 +97,24 @@ mod tests {
     #[test]
     fn the_least_recently_used_frame_goes_first_and_the_cap_holds() {
         let mut cache = FrameCache::new(300);
-        cache.insert(0, frame(100));
-        cache.insert(1, frame(100));
-        cache.insert(2, frame(100));
-        assert!(cache.get(0).is_some()); // 1 is now the oldest
-        cache.insert(3, frame(100));
-        assert!(!cache.contains(1));
-        assert!(cache.contains(0) && cache.contains(2) && cache.contains(3));
+        cache.insert((0, 1), frame(100));
+        cache.insert((1, 1), frame(100));
+        cache.insert((2, 1), frame(100));
+        assert!(cache.get((0, 1)).is_some()); // 1 is now the oldest
+        cache.insert((3, 1), frame(100));
+        assert!(!cache.contains((1, 1)));
+        assert!(cache.contains((0, 1)) && cache.contains((2, 1)) && cache.contains((3, 1)));
         assert_eq!(cache.bytes(), 300);
         // Replacing a frame does not count it twice.
-        cache.insert(3, frame(100));
+        cache.insert((3, 1), frame(100));
         assert_eq!(cache.bytes(), 300);
         // One frame bigger than the cap stays alone.
-        cache.insert(9, frame(1000));
+        cache.insert((9, 1), frame(1000));
         assert_eq!(cache.len(), 1);
-        assert!(cache.contains(9));
+        assert!(cache.contains((9, 1)));
+        // The same frame reduced is another entry (here the full one goes, over the cap).
+        cache.insert((9, 2), frame(250));
+        assert!(cache.contains((9, 2)) && !cache.contains((9, 1)) && !cache.contains((9, 4)));
+        assert_eq!(cache.bytes(), 250);
     }
 }

@@ -499,28 +499,38 @@ impl VideoDecoder {
         Ok(())
     }
 
-    /// `decoded` converted to `target` (RGBA or GRAY8) by a cached scaler: width, height and
-    /// rows without padding, before rotation.
+    /// `decoded` converted to `target` (RGBA or GRAY8) by a cached scaler, its width and
+    /// height divided by `reduction` (rounded up; 1 keeps them): width, height and rows
+    /// without padding, before rotation.
     fn convert(
         scaler: &mut Option<Converter>,
         decoded: &frame::Video,
         target: Pixel,
         bytes_per_pixel: usize,
+        reduction: u32,
     ) -> Result<(u32, u32, Vec<u8>), ffmpeg::Error> {
         let (format, w, h) = (decoded.format(), decoded.width(), decoded.height());
+        let reduction = reduction.max(1);
+        let (out_w, out_h) = (w.div_ceil(reduction), h.div_ceil(reduction));
         let converter = match scaler.take() {
-            Some(c) if c.source == (format, w, h) => scaler.insert(c),
+            Some(c) if c.source == (format, w, h) && c.output == (out_w, out_h) => scaler.insert(c),
             _ => scaler.insert(Converter {
                 context: scaling::Context::get(
                     format,
                     w,
                     h,
                     target,
-                    w,
-                    h,
-                    scaling::Flags::BILINEAR,
+                    out_w,
+                    out_h,
+                    if reduction > 1 {
+                        // Each output pixel averages the pixels it covers.
+                        scaling::Flags::AREA
+                    } else {
+                        scaling::Flags::BILINEAR
+                    },
                 )?,
                 source: (format, w, h),
+                output: (out_w, out_h),
                 converted: frame::Video::empty(),
             }),
         };
@@ -529,27 +539,32 @@ impl VideoDecoder {
         converter.context.run(decoded, &mut converter.converted)?;
         let converted = &converter.converted;
         let stride = converted.stride(0);
-        let row = bytes_per_pixel * w as usize;
+        let row = bytes_per_pixel * out_w as usize;
         let data = converted.data(0);
         if stride == row {
-            return match data.get(..row * h as usize) {
-                Some(all) => Ok((w, h, all.to_vec())),
+            return match data.get(..row * out_h as usize) {
+                Some(all) => Ok((out_w, out_h, all.to_vec())),
                 None => Err(ffmpeg::Error::InvalidData),
             };
         }
-        let mut pixels = Vec::with_capacity(row * h as usize);
-        for y in 0..h as usize {
+        let mut pixels = Vec::with_capacity(row * out_h as usize);
+        for y in 0..out_h as usize {
             let start = y * stride;
             if start + row > data.len() {
                 return Err(ffmpeg::Error::InvalidData);
             }
             pixels.extend_from_slice(&data[start..start + row]);
         }
-        Ok((w, h, pixels))
+        Ok((out_w, out_h, pixels))
     }
 
-    fn convert_to_rgba(&mut self, decoded: &frame::Video) -> Result<RgbaFrame, ffmpeg::Error> {
-        let (width, height, pixels) = Self::convert(&mut self.scaler, decoded, Pixel::RGBA, 4)?;
+    fn convert_to_rgba(
+        &mut self,
+        decoded: &frame::Video,
+        reduction: u32,
+    ) -> Result<RgbaFrame, ffmpeg::Error> {
+        let (width, height, pixels) =
+            Self::convert(&mut self.scaler, decoded, Pixel::RGBA, 4, reduction)?;
         Ok(RgbaFrame {
             width,
             height,
@@ -563,7 +578,7 @@ impl VideoDecoder {
         let result = self.decode_native(index).and_then(|decoded| {
             match luma_plane(&decoded) {
                 Some(plane) => plane,
-                None => Self::convert(&mut self.gray_scaler, &decoded, Pixel::GRAY8, 1),
+                None => Self::convert(&mut self.gray_scaler, &decoded, Pixel::GRAY8, 1, 1),
             }
             .map_err(|e| self.decode_error(index, format!("cannot convert: {e}")))
         });
@@ -590,9 +605,21 @@ impl VideoDecoder {
         index: u64,
         also: &mut dyn FnMut(u64, Arc<RgbaFrame>),
     ) -> Result<Arc<RgbaFrame>, VideoError> {
+        self.frame_reduced(index, 1, also)
+    }
+
+    /// [`Self::frame`] with its width and height divided by `reduction` (rounded up): a
+    /// view that shows the frame smaller than its pixels needs no more, and a quarter of the
+    /// pixels is a quarter of the conversion, the memory and the upload.
+    pub fn frame_reduced(
+        &mut self,
+        index: u64,
+        reduction: u32,
+        also: &mut dyn FnMut(u64, Arc<RgbaFrame>),
+    ) -> Result<Arc<RgbaFrame>, VideoError> {
         let result = self.decode_native(index).and_then(|decoded| {
             let rgba = Arc::new(
-                self.convert_to_rgba(&decoded)
+                self.convert_to_rgba(&decoded, reduction)
                     .map_err(|e| self.decode_error(index, format!("cannot convert: {e}")))?,
             );
             also(index, Arc::clone(&rgba));
@@ -772,6 +799,7 @@ type Plane = (u32, u32, Vec<u8>);
 struct Converter {
     context: scaling::Context,
     source: (Pixel, u32, u32),
+    output: (u32, u32),
     converted: frame::Video,
 }
 

@@ -233,8 +233,19 @@ impl FrameSource {
         index: u64,
         also: &mut dyn FnMut(u64, Arc<RgbaFrame>),
     ) -> Result<Arc<RgbaFrame>, VideoError> {
+        self.frame_reduced(index, 1, also)
+    }
+
+    /// [`Self::frame`] with the width and height of a video's frame divided by `reduction`
+    /// (rounded up), for a view that shows it smaller; a folder's images come whole.
+    pub fn frame_reduced(
+        &mut self,
+        index: u64,
+        reduction: u32,
+        also: &mut dyn FnMut(u64, Arc<RgbaFrame>),
+    ) -> Result<Arc<RgbaFrame>, VideoError> {
         match self {
-            FrameSource::Video(v) => v.frame(index, also),
+            FrameSource::Video(v) => v.frame_reduced(index, reduction, also),
             FrameSource::Images(i) => i.frame(index).map(Arc::new),
         }
     }

@@ -17,19 +17,22 @@ use super::{FrameCache, FrameSource, RgbaFrame, SourceOptions, VideoError, Video
 pub enum FrameReply {
     /// The source opened (or not).
     Opened(Result<VideoInfo, VideoError>),
-    /// A requested frame.
+    /// A requested frame, at the reduction asked for (a folder's images come whole).
     Frame {
         frame: u64,
+        reduction: u32,
         result: Result<Arc<RgbaFrame>, VideoError>,
     },
 }
 
 #[derive(Debug)]
 enum Request {
-    /// Decode this frame, then the `ahead` frames after it into the cache.
+    /// Decode this frame (its width and height divided by `reduction`), then the `ahead`
+    /// frames after it into the cache.
     Show {
         frame: u64,
         ahead: u64,
+        reduction: u32,
     },
     Stop,
 }
@@ -74,8 +77,28 @@ impl VideoService {
 
     /// Asks for a frame, and for `ahead` frames after it to be decoded into the cache.
     pub fn request(&self, frame: u64, ahead: u64) -> Result<(), VideoError> {
+        self.request_reduced(frame, ahead, 1)
+    }
+
+    /// [`Self::request`] for frames whose width and height are divided by `reduction` (1, 2
+    /// or 4; others are taken as the nearest below): for a view that shows them smaller.
+    pub fn request_reduced(
+        &self,
+        frame: u64,
+        ahead: u64,
+        reduction: u32,
+    ) -> Result<(), VideoError> {
+        let reduction = match reduction {
+            0 | 1 => 1,
+            2 | 3 => 2,
+            _ => 4,
+        };
         self.requests
-            .send(Request::Show { frame, ahead })
+            .send(Request::Show {
+                frame,
+                ahead,
+                reduction,
+            })
             .map_err(|_| VideoError::Stopped)
     }
 
@@ -126,8 +149,8 @@ fn run(
         }
     };
     let mut cache = FrameCache::new(cache_bytes);
-    // The frames still to decode ahead of the last one shown.
-    let mut prefetch: Option<(u64, u64)> = None;
+    // The frames still to decode ahead of the last one shown, and their reduction.
+    let mut prefetch: Option<(u64, u64, u32)> = None;
     loop {
         let request = match prefetch {
             // Prefetching: look for a request without waiting.
@@ -147,36 +170,50 @@ fn run(
             Some(Request::Show {
                 mut frame,
                 mut ahead,
+                mut reduction,
             }) => {
                 // Only the newest request matters.
                 loop {
                     match requests.try_recv() {
-                        Ok(Request::Show { frame: f, ahead: a }) => {
+                        Ok(Request::Show {
+                            frame: f,
+                            ahead: a,
+                            reduction: r,
+                        }) => {
                             frame = f;
                             ahead = a;
+                            reduction = r;
                         }
                         Ok(Request::Stop) | Err(TryRecvError::Disconnected) => return,
                         Err(TryRecvError::Empty) => break,
                     }
                 }
-                let result = match cache.get(frame) {
+                let result = match cache.get((frame, reduction)) {
                     Some(hit) => Ok(hit),
-                    None => source.frame(frame, &mut |i, f| cache.insert(i, f)),
+                    None => source.frame_reduced(frame, reduction, &mut |i, f| {
+                        cache.insert((i, reduction), f)
+                    }),
                 };
-                if !send(FrameReply::Frame { frame, result }) {
+                if !send(FrameReply::Frame {
+                    frame,
+                    reduction,
+                    result,
+                }) {
                     return;
                 }
                 let count = source.info().frame_count;
                 prefetch = (ahead > 0 && frame + 1 < count)
-                    .then(|| (frame + 1, (frame + ahead).min(count - 1)));
+                    .then(|| (frame + 1, (frame + ahead).min(count - 1), reduction));
             }
             None => {
-                if let Some((next, last)) = prefetch {
-                    if !cache.contains(next) {
+                if let Some((next, last, reduction)) = prefetch {
+                    if !cache.contains((next, reduction)) {
                         // A frame that does not decode is simply not cached.
-                        let _ = source.frame(next, &mut |i, f| cache.insert(i, f));
+                        let _ = source.frame_reduced(next, reduction, &mut |i, f| {
+                            cache.insert((i, reduction), f)
+                        });
                     }
-                    prefetch = (next < last).then_some((next + 1, last));
+                    prefetch = (next < last).then_some((next + 1, last, reduction));
                 }
             }
         }
