@@ -1,5 +1,5 @@
 //! A bounded cache of decoded frames, least recently used out first, capped in bytes
-//! (1 GiB by default: about 120 frames of 1080p RGBA).
+//! (1 GiB by default: about 120 frames of 1080p RGBA, or 480 at half width and height).
 
 use std::collections::HashMap;
 use std::sync::Arc;
