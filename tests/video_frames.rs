@@ -380,7 +380,14 @@ fn reduced_frames_are_the_full_frames_averaged() {
         &odd,
         "testsrc2=size=320x240:rate=25",
         3,
-        &["-vf", "scale=325:243", "-c:v", "libx264", "-pix_fmt", "yuv444p"],
+        &[
+            "-vf",
+            "scale=325:243",
+            "-c:v",
+            "libx264",
+            "-pix_fmt",
+            "yuv444p",
+        ],
     );
     let mut decoder = VideoDecoder::open(&odd).unwrap();
     let full = decoder.frame(1, &mut |_, _| {}).unwrap();

@@ -108,6 +108,9 @@ struct Stats {
     /// Each finished playback's frame count and median interval (the first play of a clip
     /// decodes as it goes; a second finds the frames in the cache).
     playbacks: Vec<(usize, f64)>,
+    /// For each timed edit, how long the solver took over the answer that was drawn, and
+    /// which answer it was.
+    edit_solves: Vec<(f64, SolveStage)>,
 }
 
 fn median_ms(values: &[f64]) -> f64 {
@@ -733,6 +736,9 @@ impl AnnotatorApp {
                         .and_then(|s| s.actor_failures.first())
                         .map(describe_solve_error);
                     if let Some(started) = self.stats.edit_started.take() {
+                        self.stats
+                            .edit_solves
+                            .push((reply.elapsed.as_secs_f64() * 1e3, reply.stage));
                         self.stats.edit_drawn =
                             Some((started, self.egui_ctx.cumulative_frame_nr()));
                         // The next frame, which stops the clock, comes at once.
@@ -1590,13 +1596,20 @@ impl AnnotatorApp {
             .iter()
             .map(|(frames, median)| format!("[{frames}, {median:.2}]"))
             .collect();
+        let solves: Vec<String> = self
+            .stats
+            .edit_solves
+            .iter()
+            .map(|(ms, stage)| format!("[{ms:.2}, \"{stage:?}\"]"))
+            .collect();
         let text = format!(
-            "{{\"frames\": {}, \"frame_interval_median_ms\": {:.2}, \"playbacks_frames_median_ms\": [{}], \"edits\": {}, \"edit_to_overlay_median_ms\": {:.2}}}\n",
+            "{{\"frames\": {}, \"frame_interval_median_ms\": {:.2}, \"playbacks_frames_median_ms\": [{}], \"edits\": {}, \"edit_to_overlay_median_ms\": {:.2}, \"edit_solve_ms_stage\": [{}]}}\n",
             self.stats.frame_intervals_ms.len(),
             median_ms(&self.stats.frame_intervals_ms),
             playbacks.join(", "),
             self.stats.edit_to_overlay_ms.len(),
             median_ms(&self.stats.edit_to_overlay_ms),
+            solves.join(", "),
         );
         let _ = write_file_atomic(path, text.as_bytes());
     }
