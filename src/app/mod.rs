@@ -20,7 +20,7 @@ pub mod view3d;
 use playback::{NORMAL_SPEED, Playback, PlaybackStep, SPEEDS, describe_speed};
 use std::collections::BTreeSet;
 use std::path::{Path, PathBuf};
-use std::sync::Arc;
+use std::sync::{Arc, Mutex};
 use std::time::{Duration, Instant};
 
 use eframe::egui::{self, Color32, Key, Modifiers, PointerButton, Pos2, Rect, Sense, Vec2};
@@ -45,7 +45,7 @@ use crate::video::{FrameReply, RgbaFrame, SourceOptions, VideoInfo, VideoService
 use cut_detection_job::{CutDetectionJob, CutDetectionPoll};
 
 use document::{Document, EditScope, recoverable_autosave};
-use solver::{BackgroundSolver, SolveStage};
+use solver::{BackgroundSolver, LatestAnswer, SolveStage};
 use tools::MarkRef;
 use view3d::{Orbit, view3d_primitives};
 
@@ -240,6 +240,10 @@ pub struct AnnotatorApp {
     /// The factor by which the video view can take its frames reduced (see
     /// [`display_reduction`]), from its last drawing.
     display_reduction: u32,
+    /// The solver generation whose answer (a solution or an error) was taken last.
+    answered_generation: u64,
+    /// The generation a frame drew early (see [`LateOverlay`]) and that frame's number.
+    late_drawn: Arc<Mutex<Option<(u64, u64)>>>,
     tool: Tool,
     actor: usize,
     reference: usize,
@@ -356,6 +360,49 @@ fn to_color32(c: [f32; 4]) -> Color32 {
 struct ViewCallback {
     view_id: u64,
     scene: ViewScene,
+    late: Option<LateOverlay>,
+}
+
+/// What the video view needs to draw a solution that arrives after its frame was laid out
+/// but before it is rendered: the solver thread's newest answer is looked at (never waited
+/// for) when the frame is prepared for the GPU, which saves the user one frame time between
+/// an edit and its answer on the screen.
+struct LateOverlay {
+    answer: LatestAnswer,
+    /// The generation whose answer is awaited.
+    generation: u64,
+    project: Arc<Project>,
+    frame: u64,
+    /// What the view draws over the solution (the floor tool's preview, the selection).
+    extras: Vec<Primitive>,
+    /// Where the frame that draws an answer early writes its generation and frame number.
+    drawn: Arc<Mutex<Option<(u64, u64)>>>,
+    frame_nr: u64,
+}
+
+impl LateOverlay {
+    /// The scene with the awaited answer's overlay, if it has arrived.
+    fn scene(&self, scene: &ViewScene) -> Option<ViewScene> {
+        let solution = {
+            let slot = self.answer.try_lock().ok()?;
+            let (generation, solution) = slot.as_ref()?;
+            (*generation == self.generation).then(|| Arc::clone(solution))?
+        };
+        let mut primitives = overlay_primitives(
+            &self.project,
+            Some(&solution),
+            self.frame,
+            &OverlayStyle::default(),
+        );
+        primitives.extend_from_slice(&self.extras);
+        if let Ok(mut drawn) = self.drawn.try_lock() {
+            *drawn = Some((self.generation, self.frame_nr));
+        }
+        Some(ViewScene {
+            primitives,
+            ..scene.clone()
+        })
+    }
 }
 
 impl egui_wgpu::CallbackTrait for ViewCallback {
@@ -368,7 +415,13 @@ impl egui_wgpu::CallbackTrait for ViewCallback {
         resources: &mut egui_wgpu::CallbackResources,
     ) -> Vec<eframe::wgpu::CommandBuffer> {
         if let Some(renderer) = resources.get_mut::<ViewRenderer>() {
-            renderer.prepare(device, queue, self.view_id, &self.scene);
+            let late = self.late.as_ref().and_then(|late| late.scene(&self.scene));
+            renderer.prepare(
+                device,
+                queue,
+                self.view_id,
+                late.as_ref().unwrap_or(&self.scene),
+            );
         }
         Vec::new()
     }
@@ -408,6 +461,8 @@ impl AnnotatorApp {
             speed_index: NORMAL_SPEED,
             loop_playback: false,
             display_reduction: 1,
+            answered_generation: 0,
+            late_drawn: Arc::new(Mutex::new(None)),
             tool: Tool::Floor,
             actor: 0,
             reference: 0,
@@ -730,6 +785,7 @@ impl AnnotatorApp {
             match reply.result {
                 Ok(solution) => {
                     self.solution = Some(solution);
+                    self.answered_generation = reply.generation;
                     self.solve_error = self
                         .solution
                         .as_ref()
@@ -739,13 +795,25 @@ impl AnnotatorApp {
                         self.stats
                             .edit_solves
                             .push((reply.elapsed.as_secs_f64() * 1e3, reply.stage));
-                        self.stats.edit_drawn =
-                            Some((started, self.egui_ctx.cumulative_frame_nr()));
-                        // The next frame, which stops the clock, comes at once.
-                        self.egui_ctx.request_repaint();
+                        let now_nr = self.egui_ctx.cumulative_frame_nr();
+                        let drawn_early = self.late_drawn.lock().ok().and_then(|d| *d).filter(
+                            |(generation, nr)| *generation == reply.generation && *nr < now_nr,
+                        );
+                        if drawn_early.is_some() {
+                            // An earlier frame drew this answer and has been shown: this
+                            // frame's start stops the clock.
+                            self.stats
+                                .edit_to_overlay_ms
+                                .push(started.elapsed().as_secs_f64() * 1e3);
+                        } else {
+                            self.stats.edit_drawn = Some((started, now_nr));
+                            // The next frame, which stops the clock, comes at once.
+                            self.egui_ctx.request_repaint();
+                        }
                     }
                 }
                 Err(error) => {
+                    self.answered_generation = reply.generation;
                     // Keep the last good solution on screen; say what is wrong and where.
                     self.solve_error = Some(describe_solve_error(&error));
                     // Without any floor marks there is no camera to draw the old one with.
@@ -2125,6 +2193,7 @@ impl AnnotatorApp {
             self.frame,
             &OverlayStyle::default(),
         );
+        let solution_primitives = primitives.len();
         // The floor tool's live preview.
         if self.tool == Tool::Floor && !self.pending_corners.is_empty() {
             let color = crate::render::overlay::FLOOR_COLOR;
@@ -2171,12 +2240,26 @@ impl AnnotatorApp {
             background: [0.08, 0.08, 0.09, 1.0],
             primitives,
         };
+        // While the newest edit has no answer yet, the frame may draw the one that arrives
+        // while it is being drawn.
+        let wanted = self.solver.wanted();
+        let late =
+            (self.answered_generation != wanted && self.solver.is_busy()).then(|| LateOverlay {
+                answer: self.solver.latest_answer(),
+                generation: wanted,
+                project: Arc::new(doc.project.clone()),
+                frame: self.frame,
+                extras: scene.primitives[solution_primitives..].to_vec(),
+                drawn: Arc::clone(&self.late_drawn),
+                frame_nr: ui.ctx().cumulative_frame_nr(),
+            });
         ui.painter().rect_filled(rect, 0.0, Color32::from_gray(20));
         ui.painter().add(egui_wgpu::Callback::new_paint_callback(
             rect,
             ViewCallback {
                 view_id: VIDEO_VIEW,
                 scene,
+                late,
             },
         ));
         // Corner numbers and the hovered joint's reprojection error, as text.
@@ -2307,6 +2390,7 @@ impl AnnotatorApp {
             ViewCallback {
                 view_id: VIEW_3D,
                 scene,
+                late: None,
             },
         ));
         ui.painter_at(rect).text(
@@ -2855,7 +2939,60 @@ pub fn run_window(file: Option<&Path>) -> Result<(), eframe::Error> {
 
 #[cfg(test)]
 mod tests {
-    use super::display_reduction;
+    use super::*;
+
+    /// A solution that arrives while a frame is laid out is drawn by that frame when it is
+    /// prepared; another generation's, or a slot the solver holds, leaves the frame as it was.
+    #[test]
+    fn a_late_answer_is_drawn_by_the_frame_being_prepared_never_waited_for() {
+        let demo = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+            .join("assets/demo/balancing.mocap.json");
+        let project = crate::project::load_project(&demo).unwrap();
+        let clip = project.clip().unwrap();
+        let solution = Arc::new(crate::motion::solve_project(&project, &clip).unwrap());
+        let frame = project.keyframes[0].frame;
+        let answer: LatestAnswer = Arc::new(Mutex::new(None));
+        let drawn = Arc::new(Mutex::new(None));
+        let extra = Primitive::disc([10.0, 10.0], 8.0, [1.0, 1.0, 1.0, 1.0]);
+        let late = LateOverlay {
+            answer: Arc::clone(&answer),
+            generation: 7,
+            project: Arc::new(project.clone()),
+            frame,
+            extras: vec![extra],
+            drawn: Arc::clone(&drawn),
+            frame_nr: 41,
+        };
+        let laid_out = ViewScene {
+            viewport_px: [800.0, 600.0],
+            transform: crate::render::ViewTransform::identity(),
+            image_px: [clip.width as f32, clip.height as f32],
+            frame: None,
+            background: [0.0, 0.0, 0.0, 1.0],
+            primitives: vec![extra],
+        };
+        // Nothing has arrived yet.
+        assert!(late.scene(&laid_out).is_none());
+        // Another generation's answer is not this edit's.
+        *answer.lock().unwrap() = Some((6, Arc::clone(&solution)));
+        assert!(late.scene(&laid_out).is_none());
+        // This edit's answer: the overlay of the solution, then what the view adds over it.
+        *answer.lock().unwrap() = Some((7, Arc::clone(&solution)));
+        let held = answer.lock().unwrap();
+        assert!(
+            late.scene(&laid_out).is_none(),
+            "a held slot is not waited for"
+        );
+        drop(held);
+        let scene = late.scene(&laid_out).unwrap();
+        let expected =
+            overlay_primitives(&project, Some(&solution), frame, &OverlayStyle::default());
+        assert!(!expected.is_empty());
+        assert_eq!(scene.primitives.len(), expected.len() + 1);
+        assert_eq!(scene.primitives.last(), Some(&extra));
+        assert_eq!(scene.viewport_px, laid_out.viewport_px);
+        assert_eq!(*drawn.lock().unwrap(), Some((7, 41)));
+    }
 
     #[test]
     fn frames_are_reduced_only_as_far_as_the_view_shrinks_them() {

@@ -10,6 +10,7 @@
 
 use std::path::PathBuf;
 use std::sync::Arc;
+use std::sync::Mutex;
 use std::sync::atomic::{AtomicU64, Ordering};
 use std::sync::mpsc::{self, Receiver, Sender, TryRecvError};
 use std::thread::JoinHandle;
@@ -77,6 +78,7 @@ pub struct BackgroundSolver {
     tracking: Arc<AtomicU64>,
     /// The generation whose last answer was taken.
     answered: u64,
+    latest: LatestAnswer,
 }
 
 type Notify = Box<dyn Fn() + Send>;
@@ -88,10 +90,12 @@ impl BackgroundSolver {
         let busy = Arc::new(AtomicU64::new(0));
         let wanted = Arc::new(AtomicU64::new(0));
         let tracking = Arc::new(AtomicU64::new(NOT_TRACKING));
+        let latest: LatestAnswer = Arc::new(Mutex::new(None));
         let shared = Shared {
             busy: Arc::clone(&busy),
             wanted: Arc::clone(&wanted),
             tracking: Arc::clone(&tracking),
+            latest: Arc::clone(&latest),
         };
         let thread = std::thread::Builder::new()
             .name("solver".into())
@@ -106,7 +110,15 @@ impl BackgroundSolver {
             wanted,
             tracking,
             answered: 0,
+            latest,
         }
+    }
+
+    /// The slot where the thread also puts each solution it finds (with its generation)
+    /// before sending it: a frame being drawn when it arrives can draw it at once, one frame
+    /// before [`Self::replies`] hands it over.
+    pub fn latest_answer(&self) -> LatestAnswer {
+        Arc::clone(&self.latest)
     }
 
     /// Asks for a solve (with `video`, the in-betweens are then tracked in it); returns its
@@ -209,13 +221,19 @@ struct Shared {
     busy: Arc<AtomicU64>,
     wanted: Arc<AtomicU64>,
     tracking: Arc<AtomicU64>,
+    latest: LatestAnswer,
 }
+
+/// The newest solution the thread has found and its generation, for a frame being drawn
+/// when it arrives (see [`BackgroundSolver::latest_answer`]).
+pub type LatestAnswer = Arc<Mutex<Option<(u64, Arc<Solution>)>>>;
 
 fn run(requests: Receiver<Request>, replies: Sender<SolveReply>, notify: Notify, shared: Shared) {
     let Shared {
         busy,
         wanted,
         tracking,
+        latest,
     } = shared;
     // The video stays open from one request to the next (None: it could not be opened).
     let mut source: Option<(PathBuf, SourceOptions, Option<GrayReadAhead>)> = None;
@@ -237,7 +255,10 @@ fn run(requests: Receiver<Request>, replies: Sender<SolveReply>, notify: Notify,
         }
         busy.store(generation, Ordering::SeqCst);
         let started = Instant::now();
-        let send = |stage, last, result| {
+        let send = |stage, last, result: Result<Arc<Solution>, SolveError>| {
+            if let (Ok(solution), Ok(mut slot)) = (&result, latest.lock()) {
+                *slot = Some((generation, Arc::clone(solution)));
+            }
             let sent = replies
                 .send(SolveReply {
                     generation,
