@@ -41,7 +41,7 @@ shot() { sleep "${2:-2}"; import -window root "$out/$1.png"; echo "$out/$1.png";
 # mouse only: the tool buttons, the menus and the timeline.
 click() { xdotool mousemove "$1" "$2" click 1; sleep 0.4; }
 # Image pixel → screen, for the portrait 1080×1920 demo fitted in the central view.
-at() { xdotool mousemove "$(( 530 + $1 * 396 / 1000 ))" "$(( 37 + $2 * 393 / 1000 ))"; }
+at() { xdotool mousemove "$(( 527 + $1 * 402 / 1000 ))" "$(( 28 + $2 * 402 / 1000 ))"; }
 frame() { click "$(( 13 + $1 * 1579 / 99 ))" 842; }
 select_tool() { click 42 60; }
 floor_tool() { click 120 60; }
@@ -75,7 +75,7 @@ undo; undo; undo
 frame 0
 # Select: a joint of frame 0 picked (yellow ring).
 select_tool
-at 160 470; xdotool click 1
+at 384 474; xdotool click 1
 shot select-tool 3
 # The help panel, from the Help menu.
 click 186 12; click 215 38

@@ -47,11 +47,11 @@ for size in "${sizes[@]}"; do
     xdotool mousemove 192 60 click 1
     sleep 0.5
     # Image pixel → screen for the portrait demo fitted in the central view.
-    scale_num=$((h - 145))
-    left=$(( (w - 112) / 2 - 540 * scale_num / 1920 ))
+    scale_num=$((h - 129))
+    left=$(( (w - 110) / 2 - 540 * scale_num / 1920 ))
     for joint in "520 260" "440 440" "380 620"; do
       set -- $joint
-      xdotool mousemove $((left + $1 * scale_num / 1920)) $((37 + $2 * scale_num / 1920)) click 1
+      xdotool mousemove $((left + $1 * scale_num / 1920)) $((28 + $2 * scale_num / 1920)) click 1
       sleep 3
     done
     # Back to frame 0 and play the clip to its end (the figures are written then), once the
