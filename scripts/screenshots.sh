@@ -22,17 +22,10 @@ trap 'kill $app $xvfb 2>/dev/null || true; rm -rf "$work"' EXIT
 export DISPLAY="$display"
 sleep 1
 stats=$work/stats.json
-# Starts the program on $1 (its pid in $app), waits for its window, fills the screen with it
-# and gives it $2 seconds to open the file.
+. "$root/scripts/window-lib.sh"
+# Starts the program on $1 in a 1600 × 900 window and gives it $2 seconds to open the file.
 launch() {
-  MOCAP_ANNOTATOR_STATS="$stats" "$root/target/release/mocap-annotator" "$1" 2>/dev/null &
-  app=$!
-  for _ in $(seq 60); do
-    xdotool search --name mocap-annotator >/dev/null 2>&1 && break
-    sleep 0.5
-  done
-  window=$(xdotool search --name mocap-annotator | head -1)
-  xdotool windowsize "$window" 1600 900 windowmove "$window" 0 0
+  launch_window "$1" "$stats" 1600 900
   sleep "$2"
 }
 launch "$work/balancing.mocap.json" 8
@@ -41,7 +34,7 @@ shot() { sleep "${2:-2}"; import -window root "$out/$1.png"; echo "$out/$1.png";
 # mouse only: the tool buttons, the menus and the timeline.
 click() { xdotool mousemove "$1" "$2" click 1; sleep 0.4; }
 # Image pixel → screen, for the portrait 1080×1920 demo fitted in the central view.
-at() { xdotool mousemove "$(( 527 + $1 * 402 / 1000 ))" "$(( 28 + $2 * 402 / 1000 ))"; }
+at() { mouse_at_image "$1" "$2" 1600 900; }
 frame() { click "$(( 13 + $1 * 1579 / 99 ))" 842; }
 select_tool() { click 42 60; }
 floor_tool() { click 120 60; }

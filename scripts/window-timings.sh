@@ -7,6 +7,7 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 root=$(pwd)
+. "$root/scripts/window-lib.sh"
 runs=${1:-3}
 shift || true
 sizes=("$@")
@@ -29,15 +30,7 @@ for size in "${sizes[@]}"; do
     ln -sf "$root/assets/demo/cam01.mp4" "$work/cam01.mp4"
     stats=$work/stats.json
     rm -f "$stats"
-    MOCAP_ANNOTATOR_STATS="$stats" "$root/target/release/mocap-annotator" \
-      "$work/balancing.mocap.json" 2>/dev/null &
-    app=$!
-    for _ in $(seq 60); do
-      xdotool search --name mocap-annotator >/dev/null 2>&1 && break
-      sleep 0.5
-    done
-    window=$(xdotool search --name mocap-annotator | head -1)
-    xdotool windowsize "$window" "$w" "$h" windowmove "$window" 0 0
+    launch_window "$work/balancing.mocap.json" "$stats" "$w" "$h"
     # The solve and the tracking of the in-betweens finish in about 1 s.
     sleep 8
     # Three joints clicked with the joint tool on frame 5 (not a key-frame), each given time
@@ -46,12 +39,10 @@ for size in "${sizes[@]}"; do
     sleep 0.5
     xdotool mousemove 192 60 click 1
     sleep 0.5
-    # Image pixel → screen for the portrait demo fitted in the central view.
-    scale_num=$((h - 129))
-    left=$(( (w - 110) / 2 - 540 * scale_num / 1920 ))
     for joint in "520 260" "440 440" "380 620"; do
       set -- $joint
-      xdotool mousemove $((left + $1 * scale_num / 1920)) $((28 + $2 * scale_num / 1920)) click 1
+      mouse_at_image "$1" "$2" "$w" "$h"
+      xdotool click 1
       sleep 3
     done
     # Back to frame 0 and play the clip to its end (the figures are written then), once the

@@ -1350,7 +1350,7 @@ impl AnnotatorApp {
         let want = (self.frame, self.display_reduction);
         if video.info.is_some() && video.requested != Some(want) {
             let ahead = if self.playback.is_some() { 30 } else { 4 };
-            let _ = video.service.request_reduced(want.0, ahead, want.1);
+            let _ = video.service.request(want.0, ahead, want.1);
             video.requested = Some(want);
         }
         if let Some((clip, codec)) = opened {

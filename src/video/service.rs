@@ -75,19 +75,10 @@ impl VideoService {
         &self.path
     }
 
-    /// Asks for a frame, and for `ahead` frames after it to be decoded into the cache.
-    pub fn request(&self, frame: u64, ahead: u64) -> Result<(), VideoError> {
-        self.request_reduced(frame, ahead, 1)
-    }
-
-    /// [`Self::request`] for frames whose width and height are divided by `reduction` (1, 2
-    /// or 4; others are taken as the nearest below): for a view that shows them smaller.
-    pub fn request_reduced(
-        &self,
-        frame: u64,
-        ahead: u64,
-        reduction: u32,
-    ) -> Result<(), VideoError> {
+    /// Asks for a frame, and for `ahead` frames after it to be decoded into the cache, their
+    /// width and height divided by `reduction` (1, 2 or 4; others are taken as the nearest
+    /// below): a view that shows them smaller needs no more.
+    pub fn request(&self, frame: u64, ahead: u64, reduction: u32) -> Result<(), VideoError> {
         let reduction = match reduction {
             0 | 1 => 1,
             2 | 3 => 2,
