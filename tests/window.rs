@@ -68,6 +68,16 @@ fn clicked_points() -> ([[f64; 2]; 4], Clicks) {
     (corners, clicks)
 }
 
+/// The window at the tests' size with `file` opened, rendered through wgpu.
+fn harness_opening(file: &std::path::Path) -> Harness<'static, AnnotatorApp> {
+    let file = file.to_path_buf();
+    Harness::builder()
+        .with_size([1400.0, 860.0])
+        .with_max_steps(60)
+        .wgpu()
+        .build_eframe(move |cc| AnnotatorApp::new(cc, Some(&file)))
+}
+
 fn harness() -> Harness<'static, AnnotatorApp> {
     Harness::builder()
         .with_size([1400.0, 860.0])
@@ -231,11 +241,7 @@ fn annotate_solve_drag_undo_redo_save_and_reopen() {
     assert!(!harness.state().document().unwrap().is_dirty());
     let saved = load_project(&path).unwrap();
     assert_eq!(saved, harness.state().document().unwrap().project);
-    let mut reopened = Harness::builder()
-        .with_size([1400.0, 860.0])
-        .with_max_steps(60)
-        .wgpu()
-        .build_eframe(|cc| AnnotatorApp::new(cc, Some(&path)));
+    let mut reopened = harness_opening(&path);
     reopened.run_steps(2);
     assert_eq!(reopened.state().document().unwrap().project, saved);
     settle(&mut reopened);
@@ -271,11 +277,7 @@ fn the_window_tracks_the_inbetweens_in_the_video() {
     use mocap_annotator::motion::JointOrigin;
     let (_dir, path) = demo_copy();
     let demo = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("assets/demo");
-    let mut harness = Harness::builder()
-        .with_size([1400.0, 860.0])
-        .with_max_steps(60)
-        .wgpu()
-        .build_eframe(|cc| AnnotatorApp::new(cc, Some(&path)));
+    let mut harness = harness_opening(&path);
     let tracked = |h: &Harness<'_, AnnotatorApp>| {
         h.state().solution().is_some_and(|s| {
             s.actors.iter().any(|a| {
@@ -310,11 +312,7 @@ fn the_window_tracks_the_inbetweens_in_the_video() {
 fn the_window_exports_the_overlay_video_without_waiting_for_it() {
     use mocap_annotator::app::ExportKind;
     let (dir, path) = demo_copy();
-    let mut harness = Harness::builder()
-        .with_size([1400.0, 860.0])
-        .with_max_steps(60)
-        .wgpu()
-        .build_eframe(|cc| AnnotatorApp::new(cc, Some(&path)));
+    let mut harness = harness_opening(&path);
     let deadline = std::time::Instant::now() + Duration::from_secs(120);
     while harness.state().solution().is_none() {
         assert!(std::time::Instant::now() < deadline, "no solution");
@@ -365,11 +363,7 @@ fn field_rate_doubles_the_clip_and_moves_the_keyframes() {
     let dir = tempfile::tempdir().unwrap();
     let clip = dir.path().join("576i.mpg");
     support::make_576i(&clip, 24, &[]);
-    let mut harness = Harness::builder()
-        .with_size([1400.0, 860.0])
-        .with_max_steps(60)
-        .wgpu()
-        .build_eframe(|cc| AnnotatorApp::new(cc, Some(&clip)));
+    let mut harness = harness_opening(&clip);
     let wait_for_frames = |harness: &mut Harness<'_, AnnotatorApp>, frames: u64| {
         let deadline = std::time::Instant::now() + Duration::from_secs(30);
         while harness.state().clip().map(|c| c.frame_count) != Some(frames) {
@@ -450,11 +444,7 @@ fn non_square_pixels_are_shown_at_their_shape_and_kept_in_the_project() {
     let aspect = 64.0 / 45.0;
     let open = |path: &std::path::Path| {
         let path = path.to_path_buf();
-        let mut harness = Harness::builder()
-            .with_size([1400.0, 860.0])
-            .with_max_steps(60)
-            .wgpu()
-            .build_eframe(move |cc| AnnotatorApp::new(cc, Some(&path)));
+        let mut harness = harness_opening(&path);
         let deadline = std::time::Instant::now() + Duration::from_secs(30);
         while harness.state().clip().is_none_or(|c| c.frame_count != 10) {
             assert!(
@@ -507,11 +497,7 @@ fn non_square_pixels_are_shown_at_their_shape_and_kept_in_the_project() {
 fn playback_runs_slower_and_loops_over_the_shot() {
     use egui_kittest::kittest::Queryable as _;
     let (_dir, path) = demo_copy();
-    let mut harness = Harness::builder()
-        .with_size([1400.0, 860.0])
-        .with_max_steps(60)
-        .wgpu()
-        .build_eframe(|cc| AnnotatorApp::new(cc, Some(&path)));
+    let mut harness = harness_opening(&path);
     let deadline = std::time::Instant::now() + Duration::from_secs(30);
     while harness.state().clip().is_none() {
         assert!(
