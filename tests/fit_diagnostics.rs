@@ -29,6 +29,12 @@ fn print(take: &str, r: &VariantReport) {
     .map(|(n, v)| format!("{n} {v:.1}"))
     .collect();
     println!("{:>33} {}", "", b.join(" "));
+    let l: Vec<String> = mocap_annotator::body::Bone::ALL
+        .iter()
+        .zip(r.length_ratio)
+        .map(|(bone, v)| format!("{bone:?} {:+.0}%", 100.0 * (v - 1.0)))
+        .collect();
+    println!("{:>33} lengths {}", "", l.join(" "));
 }
 
 #[test]
@@ -100,6 +106,32 @@ fn diagnose_the_fit() {
             q(&mut ankles),
             q(&mut toes)
         );
+        if wanted.contains(&"fractions") {
+            let list: Vec<String> = Bone::ALL
+                .iter()
+                .map(|b| {
+                    format!(
+                        "{b:?} {:.3}/{:.3}",
+                        d.truth_lengths.get(*b) / d.scenario.stature_true_m,
+                        b.stature_fraction()
+                    )
+                })
+                .collect();
+            println!("{take:>18} true/default fractions: {}", list.join(", "));
+        }
+        if wanted.contains(&"oracle") {
+            let (mean, per_bone) = d.oracle_depth_direction_deg();
+            let list: Vec<String> = Bone::ALL
+                .iter()
+                .map(|b| format!("{b:?} {:.1}", per_bone[b.index()]))
+                .collect();
+            println!(
+                "{take:>18} oracle depth: dir {mean:5.2}° ({})",
+                list.join(", ")
+            );
+            sums.entry("oracle".into()).or_default().1 += mean;
+            sums.entry("oracle".into()).or_default().4 += 1;
+        }
         for w in &wanted {
             let r = match *w {
                 "fit" => d.run("fit", &FitExperiment::default(), false),

@@ -37,6 +37,8 @@ pub struct VariantReport {
     pub breakdown: [f64; 9],
     /// Per bone: mean direction error (°).
     pub per_bone_deg: [f64; Bone::COUNT],
+    /// Per bone: fitted over true length.
+    pub length_ratio: [f64; Bone::COUNT],
 }
 
 /// Everything of one take needed to run variants.
@@ -206,7 +208,40 @@ impl Diagnosis {
             cost,
             breakdown: cost_breakdown(observations, &self.settings, lengths, stature, poses),
             per_bone_deg: per_bone,
+            length_ratio: Bone::ALL.map(|b| lengths.get(b) / self.truth_lengths.get(b)),
         }
+    }
+}
+
+impl Diagnosis {
+    /// A floor no fit can pass with these clicks: each clicked joint put on its click's ray
+    /// (through the true camera) at the truth's own depth, so that only the clicks' noise
+    /// across the line of sight is left. Mean direction error over all bones and key-frames,
+    /// and per bone (°).
+    pub fn oracle_depth_direction_deg(&self) -> (f64, [f64; Bone::COUNT]) {
+        let mut per_bone = [0.0; Bone::COUNT];
+        let n = self.observations_true_cameras.len();
+        for (k, observation) in self.observations_true_cameras.iter().enumerate() {
+            let truth = self.scenario.truth[self.scenario.keyframe_indices[k]];
+            let camera = &observation.camera;
+            let placed: [Point3<f64>; Joint::COUNT] = std::array::from_fn(|i| {
+                let Some(click) = observation.joints[i] else {
+                    return truth[i];
+                };
+                let depth = camera.point_in_camera(&truth[i]).z;
+                let ray = camera.ray_in_world(&click.point_in_image);
+                let along = ray.dot(&camera.optical_axis_in_world());
+                camera.centre_in_world() + ray * (depth / along)
+            });
+            for bone in Bone::ALL {
+                let (a, b) = bone.joints();
+                let df = (placed[b.index()] - placed[a.index()]).normalize();
+                let dt = (truth[b.index()] - truth[a.index()]).normalize();
+                per_bone[bone.index()] +=
+                    df.cross(&dt).norm().atan2(df.dot(&dt)).to_degrees() / n as f64;
+            }
+        }
+        (per_bone.iter().sum::<f64>() / Bone::COUNT as f64, per_bone)
     }
 }
 
