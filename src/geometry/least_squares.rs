@@ -6,8 +6,9 @@
 
 use nalgebra::{DMatrix, DVector};
 
-type Evaluate<'a> = Box<dyn Fn(&[f64], &mut [f64]) + 'a>;
-type EvaluateWithJacobian<'a> = Box<dyn Fn(&[f64], &mut [f64], &mut [f64]) + 'a>;
+// `Sync` so that the grouped solver can linearize the groups on several threads.
+type Evaluate<'a> = Box<dyn Fn(&[f64], &mut [f64]) + Sync + 'a>;
+type EvaluateWithJacobian<'a> = Box<dyn Fn(&[f64], &mut [f64], &mut [f64]) + Sync + 'a>;
 
 /// One group of residuals and the parameters it depends on.
 struct ResidualBlock<'a> {
@@ -76,7 +77,7 @@ impl<'a> LeastSquaresProblem<'a> {
         &mut self,
         parameters: Vec<usize>,
         residual_count: usize,
-        evaluate: impl Fn(&[f64], &mut [f64]) + 'a,
+        evaluate: impl Fn(&[f64], &mut [f64]) + Sync + 'a,
     ) {
         debug_assert!(parameters.iter().all(|&p| p < self.parameter_count));
         self.blocks.push(ResidualBlock {
@@ -94,7 +95,7 @@ impl<'a> LeastSquaresProblem<'a> {
         &mut self,
         parameters: Vec<usize>,
         residual_count: usize,
-        evaluate: impl Fn(&[f64], &mut [f64], &mut [f64]) + Clone + 'a,
+        evaluate: impl Fn(&[f64], &mut [f64], &mut [f64]) + Clone + Sync + 'a,
     ) {
         debug_assert!(parameters.iter().all(|&p| p < self.parameter_count));
         let residuals_only = evaluate.clone();
@@ -284,8 +285,16 @@ impl<'a> LeastSquaresProblem<'a> {
             // A block that spans two groups: fall back to the dense solver.
             return self.solve(x, options);
         };
+        let mut blocks_of_group = vec![Vec::new(); layout.groups.len()];
+        let mut global_blocks = Vec::new();
+        for (b, group) in block_groups.iter().enumerate() {
+            match group {
+                Some(i) => blocks_of_group[*i].push(b),
+                None => global_blocks.push(b),
+            }
+        }
         self.levenberg_marquardt(x, options, |x| {
-            self.grouped_normal_equations(x, layout, &block_groups)
+            self.grouped_normal_equations(x, layout, &blocks_of_group, &global_blocks)
         })
     }
 
@@ -315,64 +324,168 @@ impl<'a> LeastSquaresProblem<'a> {
         Some(out)
     }
 
+    /// The grouped normal equations at `x`; the groups are linearized on the available
+    /// cores, each group's blocks by one thread (U and the global gradient summed after).
     fn grouped_normal_equations(
         &self,
         x: &[f64],
         layout: &GroupLayout,
-        block_groups: &[Option<usize>],
+        blocks_of_group: &[Vec<usize>],
+        global_blocks: &[usize],
     ) -> GroupedSystem {
         let g = layout.global;
+        // One group: its V, W and gradient; U and the global gradient added into `u`, `bg`.
+        let linearize_group = |i: usize,
+                               u: &mut DMatrix<f64>,
+                               bg: &mut DVector<f64>,
+                               scratch: &mut Scratch|
+         -> (DMatrix<f64>, DMatrix<f64>, DVector<f64>) {
+            let range = &layout.groups[i];
+            let mut v = DMatrix::zeros(range.len(), range.len());
+            let mut w = DMatrix::zeros(g, range.len());
+            let mut b = DVector::zeros(range.len());
+            for &index in &blocks_of_group[i] {
+                let block = &self.blocks[index];
+                Self::accumulate_grouped(
+                    block,
+                    x,
+                    g,
+                    range.start,
+                    scratch,
+                    u,
+                    bg,
+                    &mut w,
+                    &mut v,
+                    &mut b,
+                );
+            }
+            (v, w, b)
+        };
+        let parts = in_parallel_chunks(layout.groups.len(), |groups| {
+            let mut u = DMatrix::zeros(g, g);
+            let mut bg = DVector::zeros(g);
+            let mut scratch = Scratch::default();
+            let terms: Vec<_> = groups
+                .map(|i| linearize_group(i, &mut u, &mut bg, &mut scratch))
+                .collect();
+            (terms, u, bg)
+        });
         let mut system = GroupedSystem {
             global: g,
             ranges: layout.groups.clone(),
             u: DMatrix::zeros(g, g),
-            v: layout
-                .groups
-                .iter()
-                .map(|r| DMatrix::zeros(r.len(), r.len()))
-                .collect(),
-            w: layout
-                .groups
-                .iter()
-                .map(|r| DMatrix::zeros(g, r.len()))
-                .collect(),
+            v: Vec::with_capacity(layout.groups.len()),
+            w: Vec::with_capacity(layout.groups.len()),
             b_global: DVector::zeros(g),
-            b_groups: layout
-                .groups
-                .iter()
-                .map(|r| DVector::zeros(r.len()))
-                .collect(),
+            b_groups: Vec::with_capacity(layout.groups.len()),
         };
-        let mut scratch = Scratch::default();
-        for (block, group) in self.blocks.iter().zip(block_groups) {
-            Self::block_jacobian(block, x, &mut scratch);
-            let (block_jtj, block_jtr) = scratch.products(block);
-            let k = block.parameters.len();
-            let offset = group.map_or(0, |i| layout.groups[i].start);
-            for a in 0..k {
-                let pa = block.parameters[a];
-                let a_global = pa < g;
-                if a_global {
-                    system.b_global[pa] += block_jtr[a];
-                } else if let Some(i) = group {
-                    system.b_groups[*i][pa - offset] += block_jtr[a];
-                }
-                for b in 0..k {
-                    let pb = block.parameters[b];
-                    let s = block_jtj[(a, b)];
-                    match (a_global, pb < g, group) {
-                        (true, true, _) => system.u[(pa, pb)] += s,
-                        (true, false, Some(i)) => system.w[*i][(pa, pb - offset)] += s,
-                        (false, false, Some(i)) => {
-                            system.v[*i][(pa - offset, pb - offset)] += s;
-                        }
-                        _ => {}
-                    }
-                }
+        for (terms, u, bg) in parts {
+            system.u += u;
+            system.b_global += bg;
+            for (v, w, b) in terms {
+                system.v.push(v);
+                system.w.push(w);
+                system.b_groups.push(b);
             }
+        }
+        let mut scratch = Scratch::default();
+        let (mut no_w, mut no_v, mut no_b) = (
+            DMatrix::zeros(g, 0),
+            DMatrix::zeros(0, 0),
+            DVector::zeros(0),
+        );
+        for &index in global_blocks {
+            Self::accumulate_grouped(
+                &self.blocks[index],
+                x,
+                g,
+                0,
+                &mut scratch,
+                &mut system.u,
+                &mut system.b_global,
+                &mut no_w,
+                &mut no_v,
+                &mut no_b,
+            );
         }
         system
     }
+
+    /// Adds one block's JᵀJ and Jᵀr to the grouped normal equations: its global rows and
+    /// columns into `u` and `b_global`, the rest into its group's `w`, `v` and `b_group`
+    /// (whose parameters start at `offset`).
+    #[allow(clippy::too_many_arguments)]
+    fn accumulate_grouped(
+        block: &ResidualBlock<'_>,
+        x: &[f64],
+        g: usize,
+        offset: usize,
+        scratch: &mut Scratch,
+        u: &mut DMatrix<f64>,
+        b_global: &mut DVector<f64>,
+        w: &mut DMatrix<f64>,
+        v: &mut DMatrix<f64>,
+        b_group: &mut DVector<f64>,
+    ) {
+        Self::block_jacobian(block, x, scratch);
+        let (block_jtj, block_jtr) = scratch.products(block);
+        let k = block.parameters.len();
+        for a in 0..k {
+            let pa = block.parameters[a];
+            let a_global = pa < g;
+            if a_global {
+                b_global[pa] += block_jtr[a];
+            } else {
+                b_group[pa - offset] += block_jtr[a];
+            }
+            for b in 0..k {
+                let pb = block.parameters[b];
+                let s = block_jtj[(a, b)];
+                match (a_global, pb < g) {
+                    (true, true) => u[(pa, pb)] += s,
+                    (true, false) => w[(pa, pb - offset)] += s,
+                    (false, false) => v[(pa - offset, pb - offset)] += s,
+                    (false, true) => {}
+                }
+            }
+        }
+    }
+}
+
+/// `work` over `0..count` split in contiguous runs among the available cores (the first run
+/// on the calling thread); the runs' results in order.
+fn in_parallel_chunks<T: Send>(
+    count: usize,
+    work: impl Fn(std::ops::Range<usize>) -> T + Sync,
+) -> Vec<T> {
+    let threads = std::thread::available_parallelism()
+        .map_or(1, |n| n.get())
+        .min(count.max(1));
+    if threads <= 1 {
+        return vec![work(0..count)];
+    }
+    let run = count.div_ceil(threads);
+    let ranges: Vec<_> = (0..count)
+        .step_by(run)
+        .map(|s| s..(s + run).min(count))
+        .collect();
+    let work = &work;
+    std::thread::scope(|scope| {
+        let handles: Vec<_> = ranges[1..]
+            .iter()
+            .cloned()
+            .map(|range| scope.spawn(move || work(range)))
+            .collect();
+        let mut out = vec![work(ranges[0].clone())];
+        for handle in handles {
+            match handle.join() {
+                Ok(result) => out.push(result),
+                // A panic in a worker is a bug: carry it on in the caller.
+                Err(panic) => std::panic::resume_unwind(panic),
+            }
+        }
+        out
+    })
 }
 
 /// Which parameters are global and which form groups, for [`LeastSquaresProblem::solve_grouped`].
@@ -394,20 +507,41 @@ struct Scratch {
 }
 
 impl Scratch {
-    /// JᵀJ and Jᵀr of the block whose Jacobian and residuals were just computed (a matrix
-    /// product, so that nalgebra's blocked multiplication does the work).
-    /// Rows of the Jacobian that are all zero (an inactive penalty, an unmarked joint's
-    /// reprojection) add nothing and are left out.
+    /// JᵀJ and Jᵀr of the block whose Jacobian and residuals were just computed, row by row
+    /// over each row's non-zero entries: a body's joint depends on the parameters of its
+    /// own chain only, so most of a row is zero (measured: the dense product was most of
+    /// the bundle adjustment's linearization). Rows that are all zero (an inactive penalty,
+    /// an unmarked joint's reprojection) add nothing.
     fn products(&self, block: &ResidualBlock<'_>) -> (DMatrix<f64>, DVector<f64>) {
         let m = block.residual_count;
         let k = block.parameters.len();
-        let rows: Vec<usize> = (0..m)
-            .filter(|&i| self.jacobian[i * k..(i + 1) * k].iter().any(|v| *v != 0.0))
-            .collect();
-        // Jᵀ stored directly: column i of jt is row rows[i] of J.
-        let jt = DMatrix::from_fn(k, rows.len(), |a, i| self.jacobian[rows[i] * k + a]);
-        let residuals = DVector::from_iterator(rows.len(), rows.iter().map(|&i| self.residuals[i]));
-        (&jt * jt.transpose(), jt * residuals)
+        let mut jtj = DMatrix::zeros(k, k);
+        let mut jtr = DVector::zeros(k);
+        let mut entries: Vec<(usize, f64)> = Vec::with_capacity(k);
+        for i in 0..m {
+            entries.clear();
+            entries.extend(
+                self.jacobian[i * k..(i + 1) * k]
+                    .iter()
+                    .enumerate()
+                    .filter(|(_, v)| **v != 0.0)
+                    .map(|(a, v)| (a, *v)),
+            );
+            let r = self.residuals[i];
+            for (n, &(a, va)) in entries.iter().enumerate() {
+                jtr[a] += va * r;
+                for &(b, vb) in &entries[n..] {
+                    jtj[(b, a)] += va * vb;
+                }
+            }
+        }
+        // The lower triangle was filled; JᵀJ is symmetric.
+        for a in 0..k {
+            for b in a + 1..k {
+                jtj[(a, b)] = jtj[(b, a)];
+            }
+        }
+        (jtj, jtr)
     }
 }
 
@@ -476,16 +610,31 @@ impl NormalSystem for GroupedSystem {
             }
             d
         };
+        // Each group eliminated on its own (the groups shared among the cores): its
+        // Cholesky factor, and its terms of the Schur complement and of its right side.
+        let parts = in_parallel_chunks(self.v.len(), |groups| {
+            let mut schur = DMatrix::zeros(g, g);
+            let mut rhs = DVector::zeros(g);
+            let mut factors = Vec::with_capacity(groups.len());
+            for i in groups {
+                let (v, w, b) = (&self.v[i], &self.w[i], &self.b_groups[i]);
+                let cholesky = damp(v).cholesky()?;
+                // Y = W·V⁻¹ (g × n): solve V·Yᵀ = Wᵀ.
+                let y_t = cholesky.solve(&w.transpose());
+                schur -= y_t.transpose() * w.transpose();
+                rhs += y_t.transpose() * b;
+                factors.push(cholesky);
+            }
+            Some((factors, schur, rhs))
+        });
         let mut schur = damp(&self.u);
         let mut rhs = -&self.b_global;
         let mut inverses = Vec::with_capacity(self.v.len());
-        for ((v, w), b) in self.v.iter().zip(&self.w).zip(&self.b_groups) {
-            let cholesky = damp(v).cholesky()?;
-            // Y = W·V⁻¹ (g × n): solve V·Yᵀ = Wᵀ.
-            let y_t = cholesky.solve(&w.transpose());
-            schur -= y_t.transpose() * w.transpose();
-            rhs += y_t.transpose() * b;
-            inverses.push(cholesky);
+        for part in parts {
+            let (factors, schur_part, rhs_part) = part?;
+            schur += schur_part;
+            rhs += rhs_part;
+            inverses.extend(factors);
         }
         let delta_global = if g > 0 {
             schur.cholesky()?.solve(&rhs)
