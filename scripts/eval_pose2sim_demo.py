@@ -43,14 +43,12 @@ def read_trc(path):
     return frames
 
 
-def main():
-    if len(sys.argv) < 3:
-        sys.exit(__doc__)
-    offset = int(sys.argv[sys.argv.index("--offset") + 1]) if "--offset" in sys.argv else 0
-    wanted = "inbetween" if "--inbetweens" in sys.argv else "keyframe"
-    trc = read_trc(sys.argv[2])
+def evaluate(joints_csv, trc_path, offset=0, wanted="keyframe"):
+    """(frames, joints, MPJPE m, root-relative MPJPE m) of a joints CSV's rows of the given
+    source against the TRC."""
+    trc = read_trc(trc_path)
     ours = {}
-    with open(sys.argv[1]) as f:
+    with open(joints_csv) as f:
         for row in csv.DictReader(f):
             if row["source"] != wanted:
                 continue
@@ -71,8 +69,19 @@ def main():
             ra = [x - r for x, r in zip(a, root_ours)]
             rb = [x - r for x, r in zip(b, root_truth)]
             relative.append(math.dist(ra, rb))
-    print(f"{wanted} frames {len(ours)}, joints {len(errors)}: MPJPE {1000 * sum(errors) / len(errors):.1f} mm, "
-          f"root-relative {1000 * sum(relative) / len(relative):.1f} mm")
+    if not errors:
+        raise SystemExit(f"{joints_csv}: no {wanted} rows with a TRC frame")
+    return len(ours), len(errors), sum(errors) / len(errors), sum(relative) / len(relative)
+
+
+def main():
+    if len(sys.argv) < 3:
+        sys.exit(__doc__)
+    offset = int(sys.argv[sys.argv.index("--offset") + 1]) if "--offset" in sys.argv else 0
+    wanted = "inbetween" if "--inbetweens" in sys.argv else "keyframe"
+    frames, joints, mpjpe, rr = evaluate(sys.argv[1], sys.argv[2], offset, wanted)
+    print(f"{wanted} frames {frames}, joints {joints}: MPJPE {1000 * mpjpe:.1f} mm, "
+          f"root-relative {1000 * rr:.1f} mm")
 
 
 if __name__ == "__main__":

@@ -480,28 +480,48 @@ fn length_prior_residuals(global: &[f64], settings: &FitSettings, out: &mut [f64
 
 const LENGTH_PRIOR_RESIDUALS: usize = Bone::COUNT + 8 + 1;
 
-/// Limits and the unit-direction gauge (pose only), in one piece: the cost breakdown's
-/// reference; the solver evaluates the same residuals split by [`add_pose_only_blocks`].
+/// Limits, the unit-direction gauge and the pose priors (pose only), in one piece: the cost
+/// breakdown's reference; the solver evaluates the same residuals split by
+/// [`add_pose_only_blocks`]. Laid out as the limits, the 15 gauges, the spine, the two
+/// clavicles, the two ankles.
 fn pose_only_residuals(p: &[f64], out: &mut [f64]) {
     let pose = pose_from_parameters(p);
     limit_residuals(&pose, &mut out[..LIMIT_RESIDUALS]);
-    // A weak prior that the spine is not bent or twisted (the trunk's length is otherwise
-    // free to slide the neck along its line of sight).
-    out[POSE_ONLY_RESIDUALS - 3] = angle_between_deg(&pose.pelvis, &pose.chest) / SPINE_SIGMA_DEG;
-    // The clavicles stay near their rest direction in the chest (they move ±20° or so).
-    for (slot, bone) in [(2, Bone::LeftClavicle), (1, Bone::RightClavicle)] {
-        let angle = clavicle_angle_deg(&pose.chest, &pose.direction(bone), bone);
-        out[POSE_ONLY_RESIDUALS - slot] = angle / CLAVICLE_SIGMA_DEG;
-    }
     for i in 0..15 {
         let d = Vector3::new(p[9 + 3 * i], p[10 + 3 * i], p[11 + 3 * i]);
         out[LIMIT_RESIDUALS + i] = (d.norm() - 1.0) * 10.0;
     }
+    let priors = &mut out[LIMIT_RESIDUALS + 15..];
+    // A weak prior that the spine is not bent or twisted (the trunk's length is otherwise
+    // free to slide the neck along its line of sight).
+    priors[0] = angle_between_deg(&pose.pelvis, &pose.chest) / SPINE_SIGMA_DEG;
+    // The clavicles stay near their rest direction in the chest (they move ±20° or so).
+    for (slot, bone) in [(1, Bone::LeftClavicle), (2, Bone::RightClavicle)] {
+        let angle = clavicle_angle_deg(&pose.chest, &pose.direction(bone), bone);
+        priors[slot] = angle / CLAVICLE_SIGMA_DEG;
+    }
+    for (slot, side) in [(3, Side::Left), (4, Side::Right)] {
+        let [_, shank, foot] = side.leg();
+        priors[slot] = ankle_prior_residual(&pose.direction(shank), &pose.direction(foot));
+    }
 }
 
-const POSE_ONLY_RESIDUALS: usize = LIMIT_RESIDUALS + 15 + 3;
+const POSE_ONLY_RESIDUALS: usize = LIMIT_RESIDUALS + 15 + 5;
 const CLAVICLE_SIGMA_DEG: f64 = 20.0;
 const SPINE_SIGMA_DEG: f64 = 30.0;
+
+/// The ankle's prior: the angle between the shank and the foot (ankle to the ball of the
+/// foot) near 90° (σ 15°). The foot is the shortest clicked segment after the hand and its
+/// depth is the least observed: without the prior its direction was 25° off on the 11 BVH
+/// takes, with it 20° (mean segment direction 17.39° -> 16.46°, the lab's 4 cameras 206.9
+/// -> 201.8 mm). The centre was chosen among 70°, 80°, 90° and 100° on both (the angle in
+/// the CMU takes has a median of 87-100°; 70° is the rest pose's, lab 217.6 mm).
+const ANKLE_NEUTRAL_DEG: f64 = 90.0;
+const ANKLE_SIGMA_DEG: f64 = 15.0;
+
+fn ankle_prior_residual(shank: &Vector3<f64>, foot: &Vector3<f64>) -> f64 {
+    (angle_deg(shank, foot) - ANKLE_NEUTRAL_DEG) / ANKLE_SIGMA_DEG
+}
 
 /// Where a bone's free direction sits in a pose's parameters.
 fn direction_offset(bone: Bone) -> usize {
@@ -562,7 +582,7 @@ fn add_pose_only_blocks(problem: &mut LeastSquaresProblem<'_>, offset: usize) {
     for side in [Side::Left, Side::Right] {
         let arm = side.arm();
         // A limb block reads a rotation vector and three directions; it writes the limits,
-        // then the three gauges.
+        // then the three gauges (then, for a leg, the ankle's prior).
         let three = |p: &[f64]| {
             let read = [3, 6, 9].map(|at| direction_and_gauge(&p[at..at + 3]));
             (read.map(|(d, _)| d), read.map(|(_, g)| g))
@@ -578,7 +598,7 @@ fn add_pose_only_blocks(problem: &mut LeastSquaresProblem<'_>, offset: usize) {
             r[3..].copy_from_slice(&gauges);
         });
         let leg = side.leg();
-        problem.add_block(with_directions((3..6).collect(), &leg), 8, move |p, r| {
+        problem.add_block(with_directions((3..6).collect(), &leg), 9, move |p, r| {
             let ([thigh, shank, foot], gauges) = three(p);
             r[..5].copy_from_slice(&leg_limit_residuals(
                 side,
@@ -587,7 +607,8 @@ fn add_pose_only_blocks(problem: &mut LeastSquaresProblem<'_>, offset: usize) {
                 &shank,
                 &foot,
             ));
-            r[5..].copy_from_slice(&gauges);
+            r[5..8].copy_from_slice(&gauges);
+            r[8] = ankle_prior_residual(&shank, &foot);
         });
     }
 }
@@ -1076,18 +1097,19 @@ pub fn total_cost(
 }
 
 /// The bundle adjustment's cost split by kind: reprojection, depth hints, below the floor,
-/// ankle contact, joint limits, spine, clavicles, the direction gauge, the length priors.
+/// ankle contact, joint limits, spine, clavicles, the direction gauge, the length priors,
+/// the ankles' prior.
 pub fn cost_breakdown(
     observations: &[KeyframeObservations],
     settings: &FitSettings,
     lengths: &BoneLengths,
     stature: f64,
     poses: &[Pose],
-) -> [f64; 9] {
+) -> [f64; 10] {
     let mut ordered: Vec<&KeyframeObservations> = observations.iter().collect();
     ordered.sort_by_key(|o| o.frame);
     let global = global_parameters(lengths, stature);
-    let mut out = [0.0; 9];
+    let mut out = [0.0; 10];
     let mut priors = [0.0; LENGTH_PRIOR_RESIDUALS];
     length_prior_residuals(&global, settings, &mut priors);
     out[8] = priors.iter().map(|r| r * r).sum();
@@ -1104,9 +1126,11 @@ pub fn cost_breakdown(
         let mut q = vec![0.0; POSE_ONLY_RESIDUALS];
         pose_only_residuals(&x, &mut q);
         out[4] += sq(&q[..LIMIT_RESIDUALS]);
-        out[5] += sq(&q[POSE_ONLY_RESIDUALS - 3..POSE_ONLY_RESIDUALS - 2]);
-        out[6] += sq(&q[POSE_ONLY_RESIDUALS - 2..]);
-        out[7] += sq(&q[LIMIT_RESIDUALS..POSE_ONLY_RESIDUALS - 3]);
+        let first_prior = LIMIT_RESIDUALS + 15;
+        out[5] += sq(&q[first_prior..first_prior + 1]);
+        out[6] += sq(&q[first_prior + 1..first_prior + 3]);
+        out[7] += sq(&q[LIMIT_RESIDUALS..first_prior]);
+        out[9] += sq(&q[first_prior + 3..]);
     }
     out
 }
