@@ -36,6 +36,12 @@ fn print(take: &str, r: &VariantReport) {
         .map(|(bone, v)| format!("{bone:?} {:+.0}%", 100.0 * (v - 1.0)))
         .collect();
     println!("{:>33} lengths {}", "", l.join(" "));
+    println!(
+        "{:>33} beyond 45°: {:.1} % of the directions, {:.1} % of the error",
+        "",
+        100.0 * r.gross_share,
+        100.0 * r.gross_deg_share
+    );
 }
 
 #[test]

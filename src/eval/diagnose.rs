@@ -37,6 +37,10 @@ pub struct VariantReport {
     pub breakdown: [f64; 10],
     /// Per bone: mean direction error (°).
     pub per_bone_deg: [f64; Bone::COUNT],
+    /// The share of (bone, key-frame) directions more than 45° off, and their share of the
+    /// summed direction error.
+    pub gross_share: f64,
+    pub gross_deg_share: f64,
     /// Per bone: fitted over true length.
     pub length_ratio: [f64; Bone::COUNT],
 }
@@ -160,6 +164,7 @@ impl Diagnosis {
         let (mut joint, mut relative, mut direction) = (0.0, 0.0, 0.0);
         let (mut depth, mut lateral, mut signed) = (0.0, 0.0, 0.0);
         let mut per_bone = [0.0; Bone::COUNT];
+        let (mut gross, mut gross_sum) = (0.0, 0.0);
         let (mut joints_counted, mut bones_counted) = (0.0, 0.0);
         let n = poses.len().min(self.truth_poses.len());
         for k in 0..n {
@@ -187,6 +192,10 @@ impl Diagnosis {
                 let angle = df.cross(&dt).norm().atan2(df.dot(&dt)).to_degrees();
                 direction += angle;
                 per_bone[bone.index()] += angle / n as f64;
+                if angle > 45.0 {
+                    gross += 1.0;
+                    gross_sum += angle;
+                }
                 bones_counted += 1.0;
             }
         }
@@ -208,6 +217,8 @@ impl Diagnosis {
             cost,
             breakdown: cost_breakdown(observations, &self.settings, lengths, stature, poses),
             per_bone_deg: per_bone,
+            gross_share: gross / bones_counted,
+            gross_deg_share: gross_sum / direction.max(1e-9),
             length_ratio: Bone::ALL.map(|b| lengths.get(b) / self.truth_lengths.get(b)),
         }
     }
