@@ -16,11 +16,16 @@ Usage: scripts/eval_pose2sim_cameras.py [--binary PATH] [--every N] [--tracking]
                                         [--published-corners] [--keep DIR]
 With --tracking the solve decodes the video and tracks, and the in-between frames are
 reported too, beside the same frames from a solve without the video (interpolation of the
-key-frames alone). Standard library only.
+key-frames alone): in 3D against the triangulation, and in the image, the solved joints
+projected by the solved camera against OpenPose's own detections on those frames (which
+the solve never saw; joints detected with a confidence of at least 0.3). Standard library
+only.
 """
 
 import argparse
+import csv
 import json
+import math
 import os
 import subprocess
 import sys
@@ -69,6 +74,40 @@ def project_for(camera, corners, every):
     }
 
 
+def image_error_px(camera, joints_csv, cameras_json):
+    """Mean and median distance (px) on the in-between frames between the solved joints,
+    projected by the solved camera, and the subject's OpenPose detections there."""
+    pose_dir = os.path.join(DATA, "pose2d", f"{camera}_json")
+    with open(cameras_json, encoding="utf-8") as f:
+        cams = {c["frame"]: c for c in json.load(f)["frames"]}
+    names = {name: i for name, i in demo.BODY25B.items() if name in evaluation.PAIRS}
+    distances = []
+    with open(joints_csv) as f:
+        rows = [r for r in csv.DictReader(f) if r["source"] == "inbetween" and r["joint"] in names]
+    detections = {}
+    for row in rows:
+        frame = int(row["frame"])
+        if frame not in detections:
+            with open(os.path.join(pose_dir, f"{camera}.{frame:04d}.json"), encoding="utf-8") as f:
+                try:
+                    detections[frame] = demo.select_subject(json.load(f)["people"], frame)
+                except SystemExit:  # the subject not found for sure (cam01.0037): left out
+                    detections[frame] = None
+        if detections[frame] is None:
+            continue
+        x, y, confidence = detections[frame][names[row["joint"]]]
+        if confidence < demo.OCCLUDED_BELOW:
+            continue
+        c = cams[frame]
+        p = [float(row[k]) for k in ("x_m", "y_m", "z_m")]
+        q = [sum(r * v for r, v in zip(line, p)) + t for line, t in zip(c["rotation"], c["translation_m"])]
+        u = c["focal_px"] * q[0] / q[2] + c["principal_point"][0]
+        v = c["focal_px"] * q[1] / q[2] + c["principal_point"][1]
+        distances.append(math.hypot(u - x, v - y))
+    distances.sort()
+    return sum(distances) / len(distances), distances[len(distances) // 2]
+
+
 def main():
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--binary", default=os.path.join(ROOT, "target", "release", "mocap-annotator"))
@@ -83,6 +122,7 @@ def main():
     out_dir = args.keep or tempfile.mkdtemp(prefix="pose2sim-cameras-")
     os.makedirs(out_dir, exist_ok=True)
     rows = []
+    image = []
     for camera in sorted(VIDEO_WIDTH):
         scale = 1.0 if args.published_corners else VIDEO_WIDTH[camera] / CALIBRATION_WIDTH
         corners = [[round(x * scale, 1), y] for x, y in cameras[camera]["corners_px_published"]]
@@ -90,20 +130,24 @@ def main():
         with open(project_path, "w", encoding="utf-8") as f:
             f.write(demo.dumps(project_for(camera, corners, args.every)) + "\n")
         def solve(tracking):
-            joints = os.path.join(out_dir, f"{camera}.{'tracked' if tracking else 'keyframes'}.csv")
-            command = [args.binary, "solve", project_path, "--joints", joints]
+            stem = os.path.join(out_dir, f"{camera}.{'tracked' if tracking else 'keyframes'}")
+            command = [args.binary, "solve", project_path, "--joints", stem + ".csv",
+                       "--cameras", stem + ".cameras.json"]
             if not tracking:
                 command.insert(3, "--no-tracking")
             done = subprocess.run(command, capture_output=True, text=True)
             if done.returncode != 0:
                 raise SystemExit(f"{camera}: solve failed: {done.stderr.strip()}")
-            return joints
+            return stem + ".csv", stem + ".cameras.json"
 
-        joints = solve(args.tracking)
+        joints, cams = solve(args.tracking)
         row = [camera, *evaluation.evaluate(joints, TRC)]
         if args.tracking:
+            untracked, untracked_cams = solve(False)
             row += evaluation.evaluate(joints, TRC, wanted="inbetween")[2:]
-            row += evaluation.evaluate(solve(False), TRC, wanted="inbetween")[2:]
+            row += evaluation.evaluate(untracked, TRC, wanted="inbetween")[2:]
+            image.append((image_error_px(camera, joints, cams),
+                          image_error_px(camera, untracked, untracked_cams)))
         rows.append(row)
 
     header = "| camera | key-frames | MPJPE | root-relative |"
@@ -118,6 +162,16 @@ def main():
     if rows:
         means = [sum(r[i] for r in rows) / len(rows) for i in range(3, len(rows[0]))]
         print("| mean | | " + " | ".join(f"{1000 * v:.1f} mm" for v in means) + " |")
+    if image:
+        print()
+        print("| camera | in-betweens in the image against OpenPose: tracked, mean / median | interpolation alone |")
+        print("|---|---|---|")
+        for camera, (tracked, alone) in zip(sorted(VIDEO_WIDTH), image):
+            print(f"| {camera} | {tracked[0]:.1f} / {tracked[1]:.1f} px | {alone[0]:.1f} / {alone[1]:.1f} px |")
+        n = len(image)
+        t = [sum(i[0][k] for i in image) / n for k in (0, 1)]
+        a = [sum(i[1][k] for i in image) / n for k in (0, 1)]
+        print(f"| mean | {t[0]:.1f} / {t[1]:.1f} px | {a[0]:.1f} / {a[1]:.1f} px |")
     print(f"(projects and joints in {out_dir})", file=sys.stderr)
 
 
