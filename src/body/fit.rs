@@ -550,66 +550,84 @@ fn add_pose_only_blocks(problem: &mut LeastSquaresProblem<'_>, offset: usize) {
         }
         indices
     };
-    problem.add_block(with_directions((3..9).collect(), &[]), 4, move |p, r| {
+    // Each free direction's unit gauge, with its derivative 10·d/|d|.
+    for bone in Bone::FREE {
+        problem.add_block_with_jacobian(with_directions(Vec::new(), &[bone]), 1, |p, r, j| {
+            let d = Vector3::new(p[0], p[1], p[2]);
+            let norm = d.norm();
+            r[0] = (norm - 1.0) * 10.0;
+            if !j.is_empty() {
+                let slope = if norm > 1e-12 {
+                    d * (10.0 / norm)
+                } else {
+                    Vector3::zeros()
+                };
+                j[..3].copy_from_slice(slope.as_slice());
+            }
+        });
+    }
+    problem.add_hinge_block(with_directions((3..9).collect(), &[]), 3, move |p, r| {
         let (pelvis, chest) = (rotation(&p[0..3]), rotation(&p[3..6]));
-        r[..3].copy_from_slice(&trunk_limit_residuals(&pelvis, &chest));
-        // A weak prior that the spine is not bent or twisted (the trunk's length is
-        // otherwise free to slide the neck along its line of sight).
-        r[3] = angle_between_deg(&pelvis, &chest) / SPINE_SIGMA_DEG;
+        r.copy_from_slice(&trunk_limit_residuals(&pelvis, &chest));
     });
-    problem.add_block(
+    // A weak prior that the spine is not bent or twisted (the trunk's length is otherwise
+    // free to slide the neck along its line of sight).
+    problem.add_block(with_directions((3..9).collect(), &[]), 1, move |p, r| {
+        r[0] = angle_between_deg(&rotation(&p[0..3]), &rotation(&p[3..6])) / SPINE_SIGMA_DEG;
+    });
+    problem.add_hinge_block(
         with_directions((6..9).collect(), &[Bone::Head]),
-        2,
+        1,
         move |p, r| {
-            let (head, gauge) = direction_and_gauge(&p[3..6]);
+            let (head, _) = direction_and_gauge(&p[3..6]);
             r[0] = head_limit_residual(&rotation(&p[0..3]), &head);
-            r[1] = gauge;
         },
     );
     // The clavicles stay near their rest direction in the chest (they move ±20° or so).
     for bone in [Bone::LeftClavicle, Bone::RightClavicle] {
         problem.add_block(
             with_directions((6..9).collect(), &[bone]),
-            2,
+            1,
             move |p, r| {
-                let (clavicle, gauge) = direction_and_gauge(&p[3..6]);
+                let (clavicle, _) = direction_and_gauge(&p[3..6]);
                 r[0] =
                     clavicle_angle_deg(&rotation(&p[0..3]), &clavicle, bone) / CLAVICLE_SIGMA_DEG;
-                r[1] = gauge;
             },
         );
     }
     for side in [Side::Left, Side::Right] {
+        let three = |p: &[f64]| [3, 6, 9].map(|at| direction_and_gauge(&p[at..at + 3]).0);
         let arm = side.arm();
-        // A limb block reads a rotation vector and three directions; it writes the limits,
-        // then the three gauges (then, for a leg, the ankle's prior).
-        let three = |p: &[f64]| {
-            let read = [3, 6, 9].map(|at| direction_and_gauge(&p[at..at + 3]));
-            (read.map(|(d, _)| d), read.map(|(_, g)| g))
-        };
-        problem.add_block(with_directions((6..9).collect(), &arm), 6, move |p, r| {
-            let ([upper, fore, hand], gauges) = three(p);
-            r[..3].copy_from_slice(&arm_limit_residuals(
+        problem.add_hinge_block(with_directions((6..9).collect(), &arm), 3, move |p, r| {
+            let [upper, fore, hand] = three(p);
+            r.copy_from_slice(&arm_limit_residuals(
                 &rotation(&p[0..3]),
                 &upper,
                 &fore,
                 &hand,
             ));
-            r[3..].copy_from_slice(&gauges);
         });
         let leg = side.leg();
-        problem.add_block(with_directions((3..6).collect(), &leg), 9, move |p, r| {
-            let ([thigh, shank, foot], gauges) = three(p);
-            r[..5].copy_from_slice(&leg_limit_residuals(
+        problem.add_hinge_block(with_directions((3..6).collect(), &leg), 5, move |p, r| {
+            let [thigh, shank, foot] = three(p);
+            r.copy_from_slice(&leg_limit_residuals(
                 side,
                 &rotation(&p[0..3]),
                 &thigh,
                 &shank,
                 &foot,
             ));
-            r[5..8].copy_from_slice(&gauges);
-            r[8] = ankle_prior_residual(&shank, &foot);
         });
+        let [_, shank, foot] = leg;
+        problem.add_block(
+            with_directions(Vec::new(), &[shank, foot]),
+            1,
+            move |p, r| {
+                let (shank, _) = direction_and_gauge(&p[0..3]);
+                let (foot, _) = direction_and_gauge(&p[3..6]);
+                r[0] = ankle_prior_residual(&shank, &foot);
+            },
+        );
     }
 }
 

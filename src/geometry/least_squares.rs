@@ -17,6 +17,9 @@ struct ResidualBlock<'a> {
     evaluate: Evaluate<'a>,
     /// Residuals and the Jacobian (row-major) together, when the block gives them.
     analytic: Option<EvaluateWithJacobian<'a>>,
+    /// A one-sided penalty, zero over an open region: where all its residuals are zero its
+    /// Jacobian is taken as zero without differencing ([`LeastSquaresProblem::add_hinge_block`]).
+    hinge: bool,
 }
 
 /// A sum of squared residual blocks over a parameter vector.
@@ -85,7 +88,24 @@ impl<'a> LeastSquaresProblem<'a> {
             residual_count,
             evaluate: Box::new(evaluate),
             analytic: None,
+            hinge: false,
         });
+    }
+
+    /// [`Self::add_block`] for residuals that are exactly zero wherever the penalty is
+    /// inactive (joint limits, hinges): at a point where all of them are zero the Jacobian
+    /// is zero and is not differenced. (Central differences give the same there, except
+    /// within the step of the region's edge, where the derivative jumps anyway.)
+    pub fn add_hinge_block(
+        &mut self,
+        parameters: Vec<usize>,
+        residual_count: usize,
+        evaluate: impl Fn(&[f64], &mut [f64]) + Sync + 'a,
+    ) {
+        self.add_block(parameters, residual_count, evaluate);
+        if let Some(block) = self.blocks.last_mut() {
+            block.hinge = true;
+        }
     }
 
     /// Adds a block that gives its Jacobian: `evaluate(local_parameters, residuals, jacobian)`
@@ -104,6 +124,7 @@ impl<'a> LeastSquaresProblem<'a> {
             residual_count,
             evaluate: Box::new(move |p, r| residuals_only(p, r, &mut [])),
             analytic: Some(Box::new(evaluate)),
+            hinge: false,
         });
     }
 
@@ -235,6 +256,9 @@ impl<'a> LeastSquaresProblem<'a> {
             return;
         }
         (block.evaluate)(&scratch.local, &mut scratch.residuals);
+        if block.hinge && scratch.residuals.iter().all(|r| *r == 0.0) {
+            return;
+        }
         scratch.plus.resize(m, 0.0);
         scratch.minus.resize(m, 0.0);
         for j in 0..k {
@@ -671,6 +695,22 @@ impl NormalSystem for GroupedSystem {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn a_hinge_block_is_skipped_while_inactive_and_weighs_once_active() {
+        // (x − 3)² + max(0, x − 1)²: the minimum is x = 2, past the hinge's edge.
+        let mut problem = LeastSquaresProblem::new(1);
+        problem.add_block(vec![0], 1, |p, r| r[0] = p[0] - 3.0);
+        problem.add_hinge_block(vec![0], 1, |p, r| r[0] = (p[0] - 1.0).max(0.0));
+        let mut x = [0.0];
+        problem.solve(&mut x, &SolverOptions::default());
+        assert!((x[0] - 2.0).abs() < 1e-9, "{}", x[0]);
+        // Inactive at the start: no derivative from the hinge.
+        let mut jtj = DMatrix::zeros(1, 1);
+        let mut jtr = DVector::zeros(1);
+        problem.normal_equations(&[0.5], &mut jtj, &mut jtr);
+        assert!((jtj[(0, 0)] - 1.0).abs() < 1e-9);
+    }
 
     #[test]
     fn fits_the_rosenbrock_valley() {
