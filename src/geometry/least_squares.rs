@@ -385,14 +385,18 @@ impl<'a> LeastSquaresProblem<'a> {
             }
             (v, w, b)
         };
+        // Each group's terms of U and of the global gradient are kept apart and summed in
+        // group order, so that the result does not depend on how many cores shared the work.
         let parts = in_parallel_chunks(layout.groups.len(), |groups| {
-            let mut u = DMatrix::zeros(g, g);
-            let mut bg = DVector::zeros(g);
             let mut scratch = Scratch::default();
-            let terms: Vec<_> = groups
-                .map(|i| linearize_group(i, &mut u, &mut bg, &mut scratch))
-                .collect();
-            (terms, u, bg)
+            groups
+                .map(|i| {
+                    let mut u = DMatrix::zeros(g, g);
+                    let mut bg = DVector::zeros(g);
+                    let (v, w, b) = linearize_group(i, &mut u, &mut bg, &mut scratch);
+                    (v, w, b, u, bg)
+                })
+                .collect::<Vec<_>>()
         });
         let mut system = GroupedSystem {
             global: g,
@@ -403,14 +407,12 @@ impl<'a> LeastSquaresProblem<'a> {
             b_global: DVector::zeros(g),
             b_groups: Vec::with_capacity(layout.groups.len()),
         };
-        for (terms, u, bg) in parts {
+        for (v, w, b, u, bg) in parts.into_iter().flatten() {
             system.u += u;
             system.b_global += bg;
-            for (v, w, b) in terms {
-                system.v.push(v);
-                system.w.push(w);
-                system.b_groups.push(b);
-            }
+            system.v.push(v);
+            system.w.push(w);
+            system.b_groups.push(b);
         }
         let mut scratch = Scratch::default();
         let (mut no_w, mut no_v, mut no_b) = (
@@ -635,30 +637,29 @@ impl NormalSystem for GroupedSystem {
             d
         };
         // Each group eliminated on its own (the groups shared among the cores): its
-        // Cholesky factor, and its terms of the Schur complement and of its right side.
+        // Cholesky factor, and its terms of the Schur complement and of its right side,
+        // summed after in group order (the same result on any number of cores).
         let parts = in_parallel_chunks(self.v.len(), |groups| {
-            let mut schur = DMatrix::zeros(g, g);
-            let mut rhs = DVector::zeros(g);
-            let mut factors = Vec::with_capacity(groups.len());
-            for i in groups {
-                let (v, w, b) = (&self.v[i], &self.w[i], &self.b_groups[i]);
-                let cholesky = damp(v).cholesky()?;
-                // Y = W·V⁻¹ (g × n): solve V·Yᵀ = Wᵀ.
-                let y_t = cholesky.solve(&w.transpose());
-                schur -= y_t.transpose() * w.transpose();
-                rhs += y_t.transpose() * b;
-                factors.push(cholesky);
-            }
-            Some((factors, schur, rhs))
+            groups
+                .map(|i| {
+                    let (v, w, b) = (&self.v[i], &self.w[i], &self.b_groups[i]);
+                    let cholesky = damp(v).cholesky()?;
+                    // Y = W·V⁻¹ (g × n): solve V·Yᵀ = Wᵀ.
+                    let y_t = cholesky.solve(&w.transpose());
+                    let schur_term = y_t.transpose() * w.transpose();
+                    let rhs_term = y_t.transpose() * b;
+                    Some((cholesky, schur_term, rhs_term))
+                })
+                .collect::<Vec<_>>()
         });
         let mut schur = damp(&self.u);
         let mut rhs = -&self.b_global;
         let mut inverses = Vec::with_capacity(self.v.len());
-        for part in parts {
-            let (factors, schur_part, rhs_part) = part?;
-            schur += schur_part;
-            rhs += rhs_part;
-            inverses.extend(factors);
+        for part in parts.into_iter().flatten() {
+            let (factor, schur_term, rhs_term) = part?;
+            schur -= schur_term;
+            rhs += rhs_term;
+            inverses.push(factor);
         }
         let delta_global = if g > 0 {
             schur.cholesky()?.solve(&rhs)
