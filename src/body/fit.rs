@@ -11,9 +11,10 @@
 //!    bone settled without a hint and with both sides plausible is recorded as guessed.
 //! 3. Bundle adjustment: Levenberg–Marquardt over every key-frame's pose and the shared bone
 //!    lengths together (Schur complement on the lengths), on the reprojection error with
-//!    priors (left/right symmetry and proportions of the lengths, the stature), the joint
-//!    limits ([`super::limits`]), the floor (no joint below it, the lowest foot point near it
-//!    — robustly, so that jumps may leave it) and the depth hints.
+//!    priors (left/right symmetry and proportions of the lengths, the stature; the spine
+//!    little bent, the clavicles near rest, the ankle near 90°), the joint limits
+//!    ([`super::limits`], one-sided blocks), the floor (no joint below it, the lowest foot
+//!    point near it — robustly, so that jumps may leave it) and the depth hints.
 //! 4. The trunk is tried leaning the other way in depth and with its hip line on the other
 //!    side (kept when the key-frame's cost drops by a margin), then each bone is flipped to
 //!    its mirror and kept flipped if the key-frame's cost drops; then a last bundle
