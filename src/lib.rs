@@ -14,6 +14,7 @@ pub mod eval;
 pub mod export;
 pub mod geometry;
 pub mod motion;
+pub mod parallel;
 pub mod project;
 pub mod render;
 pub mod video;

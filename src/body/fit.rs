@@ -33,6 +33,7 @@ use crate::geometry::PinholeCamera;
 use crate::geometry::epnp::{PnpIntrinsics, solve_pnp};
 use crate::geometry::least_squares::{GroupLayout, LeastSquaresProblem, SolverOptions};
 use crate::geometry::rotation::{angle_between_deg, rotation_from_vector, rotation_to_vector};
+use crate::parallel::map_on_cores;
 
 /// Which side of its parent joint a joint is on, along the camera's line of sight.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
@@ -529,12 +530,11 @@ fn direction_offset(bone: Bone) -> usize {
     9 + 3 * Bone::FREE.iter().position(|b| *b == bone).unwrap_or(0)
 }
 
-/// A free direction read from local parameters: normalized, as [`pose_from_parameters`]
-/// does, and its gauge residual.
-fn direction_and_gauge(p: &[f64]) -> (Vector3<f64>, f64) {
-    let d = Vector3::new(p[0], p[1], p[2]);
-    let unit = d.try_normalize(1e-12).unwrap_or_else(|| -Vector3::z());
-    (unit, (d.norm() - 1.0) * 10.0)
+/// A free direction read from local parameters, normalized as [`pose_from_parameters`] does.
+fn unit_direction(p: &[f64]) -> Vector3<f64> {
+    Vector3::new(p[0], p[1], p[2])
+        .try_normalize(1e-12)
+        .unwrap_or_else(|| -Vector3::z())
 }
 
 /// The residuals of [`pose_only_residuals`] as separate blocks, each reading only the bones
@@ -580,7 +580,7 @@ fn add_pose_only_blocks(problem: &mut LeastSquaresProblem<'_>, offset: usize) {
         with_directions((6..9).collect(), &[Bone::Head]),
         1,
         move |p, r| {
-            let (head, _) = direction_and_gauge(&p[3..6]);
+            let head = unit_direction(&p[3..6]);
             r[0] = head_limit_residual(&rotation(&p[0..3]), &head);
         },
     );
@@ -590,14 +590,14 @@ fn add_pose_only_blocks(problem: &mut LeastSquaresProblem<'_>, offset: usize) {
             with_directions((6..9).collect(), &[bone]),
             1,
             move |p, r| {
-                let (clavicle, _) = direction_and_gauge(&p[3..6]);
+                let clavicle = unit_direction(&p[3..6]);
                 r[0] =
                     clavicle_angle_deg(&rotation(&p[0..3]), &clavicle, bone) / CLAVICLE_SIGMA_DEG;
             },
         );
     }
     for side in [Side::Left, Side::Right] {
-        let three = |p: &[f64]| [3, 6, 9].map(|at| direction_and_gauge(&p[at..at + 3]).0);
+        let three = |p: &[f64]| [3, 6, 9].map(|at| unit_direction(&p[at..at + 3]));
         let arm = side.arm();
         problem.add_hinge_block(with_directions((6..9).collect(), &arm), 3, move |p, r| {
             let [upper, fore, hand] = three(p);
@@ -624,8 +624,8 @@ fn add_pose_only_blocks(problem: &mut LeastSquaresProblem<'_>, offset: usize) {
             with_directions(Vec::new(), &[shank, foot]),
             1,
             move |p, r| {
-                let (shank, _) = direction_and_gauge(&p[0..3]);
-                let (foot, _) = direction_and_gauge(&p[3..6]);
+                let shank = unit_direction(&p[0..3]);
+                let foot = unit_direction(&p[3..6]);
                 r[0] = ankle_prior_residual(&shank, &foot);
             },
         );
@@ -1216,50 +1216,6 @@ fn try_mirrors(
     changed
 }
 
-/// `work(observation, pose)` for every key-frame, the key-frames split in contiguous runs
-/// among the available cores; the results in key-frame order.
-fn for_each_in_parallel<R: Send>(
-    observations: &[KeyframeObservations],
-    poses: &mut [Pose],
-    work: impl Fn(&KeyframeObservations, &mut Pose) -> R + Sync,
-) -> Vec<R> {
-    let threads = std::thread::available_parallelism()
-        .map_or(1, |n| n.get())
-        .min(observations.len().max(1));
-    if threads <= 1 {
-        return observations
-            .iter()
-            .zip(poses.iter_mut())
-            .map(|(o, p)| work(o, p))
-            .collect();
-    }
-    let run = observations.len().div_ceil(threads);
-    let work = &work;
-    std::thread::scope(|scope| {
-        let handles: Vec<_> = observations
-            .chunks(run)
-            .zip(poses.chunks_mut(run))
-            .map(|(observations, poses)| {
-                scope.spawn(move || {
-                    observations
-                        .iter()
-                        .zip(poses.iter_mut())
-                        .map(|(o, p)| work(o, p))
-                        .collect::<Vec<R>>()
-                })
-            })
-            .collect();
-        handles
-            .into_iter()
-            .flat_map(|handle| match handle.join() {
-                Ok(results) => results,
-                // A panic in a worker is a bug: carry it on in the caller.
-                Err(panic) => std::panic::resume_unwind(panic),
-            })
-            .collect()
-    })
-}
-
 /// [`fit_actor`] with the departures of `experiment`.
 pub fn fit_actor_with(
     observations: &[KeyframeObservations],
@@ -1297,12 +1253,19 @@ pub fn fit_actor_with(
     // lengths are fixed here), so the key-frames are shared among the cores (the same
     // result as one by one).
     let lengths = lengths_from_parameters(&global);
-    let changed = !experiment.no_flips
-        && for_each_in_parallel(&observations, &mut fitted, |observation, pose| {
-            try_mirrors(observation, &global, &lengths, pose)
-        })
-        .into_iter()
-        .any(|changed| changed);
+    let changed = !experiment.no_flips && {
+        let tried = map_on_cores(observations.len(), |k| {
+            let mut pose = fitted[k];
+            let changed = try_mirrors(&observations[k], &global, &lengths, &mut pose);
+            (pose, changed)
+        });
+        let mut any = false;
+        for (pose, (tried_pose, changed)) in fitted.iter_mut().zip(tried) {
+            *pose = tried_pose;
+            any |= changed;
+        }
+        any
+    };
     if changed {
         adjust(
             &observations,

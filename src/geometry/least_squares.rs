@@ -6,6 +6,8 @@
 
 use nalgebra::{DMatrix, DVector};
 
+use crate::parallel::map_on_cores;
+
 // `Sync` so that the grouped solver can linearize the groups on several threads.
 type Evaluate<'a> = Box<dyn Fn(&[f64], &mut [f64]) + Sync + 'a>;
 type EvaluateWithJacobian<'a> = Box<dyn Fn(&[f64], &mut [f64], &mut [f64]) + Sync + 'a>;
@@ -387,16 +389,11 @@ impl<'a> LeastSquaresProblem<'a> {
         };
         // Each group's terms of U and of the global gradient are kept apart and summed in
         // group order, so that the result does not depend on how many cores shared the work.
-        let parts = in_parallel_chunks(layout.groups.len(), |groups| {
-            let mut scratch = Scratch::default();
-            groups
-                .map(|i| {
-                    let mut u = DMatrix::zeros(g, g);
-                    let mut bg = DVector::zeros(g);
-                    let (v, w, b) = linearize_group(i, &mut u, &mut bg, &mut scratch);
-                    (v, w, b, u, bg)
-                })
-                .collect::<Vec<_>>()
+        let parts = map_on_cores(layout.groups.len(), |i| {
+            let mut u = DMatrix::zeros(g, g);
+            let mut bg = DVector::zeros(g);
+            let (v, w, b) = linearize_group(i, &mut u, &mut bg, &mut Scratch::default());
+            (v, w, b, u, bg)
         });
         let mut system = GroupedSystem {
             global: g,
@@ -407,13 +404,14 @@ impl<'a> LeastSquaresProblem<'a> {
             b_global: DVector::zeros(g),
             b_groups: Vec::with_capacity(layout.groups.len()),
         };
-        for (v, w, b, u, bg) in parts.into_iter().flatten() {
+        for (v, w, b, u, bg) in parts {
             system.u += u;
             system.b_global += bg;
             system.v.push(v);
             system.w.push(w);
             system.b_groups.push(b);
         }
+        // The blocks that read only globals add to U and the global gradient alone.
         let mut scratch = Scratch::default();
         let (mut no_w, mut no_v, mut no_b) = (
             DMatrix::zeros(g, 0),
@@ -476,42 +474,6 @@ impl<'a> LeastSquaresProblem<'a> {
             }
         }
     }
-}
-
-/// `work` over `0..count` split in contiguous runs among the available cores (the first run
-/// on the calling thread); the runs' results in order.
-fn in_parallel_chunks<T: Send>(
-    count: usize,
-    work: impl Fn(std::ops::Range<usize>) -> T + Sync,
-) -> Vec<T> {
-    let threads = std::thread::available_parallelism()
-        .map_or(1, |n| n.get())
-        .min(count.max(1));
-    if threads <= 1 {
-        return vec![work(0..count)];
-    }
-    let run = count.div_ceil(threads);
-    let ranges: Vec<_> = (0..count)
-        .step_by(run)
-        .map(|s| s..(s + run).min(count))
-        .collect();
-    let work = &work;
-    std::thread::scope(|scope| {
-        let handles: Vec<_> = ranges[1..]
-            .iter()
-            .cloned()
-            .map(|range| scope.spawn(move || work(range)))
-            .collect();
-        let mut out = vec![work(ranges[0].clone())];
-        for handle in handles {
-            match handle.join() {
-                Ok(result) => out.push(result),
-                // A panic in a worker is a bug: carry it on in the caller.
-                Err(panic) => std::panic::resume_unwind(panic),
-            }
-        }
-        out
-    })
 }
 
 /// Which parameters are global and which form groups, for [`LeastSquaresProblem::solve_grouped`].
@@ -639,23 +601,19 @@ impl NormalSystem for GroupedSystem {
         // Each group eliminated on its own (the groups shared among the cores): its
         // Cholesky factor, and its terms of the Schur complement and of its right side,
         // summed after in group order (the same result on any number of cores).
-        let parts = in_parallel_chunks(self.v.len(), |groups| {
-            groups
-                .map(|i| {
-                    let (v, w, b) = (&self.v[i], &self.w[i], &self.b_groups[i]);
-                    let cholesky = damp(v).cholesky()?;
-                    // Y = W·V⁻¹ (g × n): solve V·Yᵀ = Wᵀ.
-                    let y_t = cholesky.solve(&w.transpose());
-                    let schur_term = y_t.transpose() * w.transpose();
-                    let rhs_term = y_t.transpose() * b;
-                    Some((cholesky, schur_term, rhs_term))
-                })
-                .collect::<Vec<_>>()
+        let parts = map_on_cores(self.v.len(), |i| {
+            let (v, w, b) = (&self.v[i], &self.w[i], &self.b_groups[i]);
+            let cholesky = damp(v).cholesky()?;
+            // Y = W·V⁻¹ (g × n): solve V·Yᵀ = Wᵀ.
+            let y_t = cholesky.solve(&w.transpose());
+            let schur_term = y_t.transpose() * w.transpose();
+            let rhs_term = y_t.transpose() * b;
+            Some((cholesky, schur_term, rhs_term))
         });
         let mut schur = damp(&self.u);
         let mut rhs = -&self.b_global;
         let mut inverses = Vec::with_capacity(self.v.len());
-        for part in parts.into_iter().flatten() {
+        for part in parts {
             let (factor, schur_term, rhs_term) = part?;
             schur -= schur_term;
             rhs += rhs_term;
