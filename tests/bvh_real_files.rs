@@ -1,11 +1,13 @@
-//! The BVH reader on real motion capture: every file in `../shared/data/bvh` (CMU in both
-//! cgspeed namings, the bvh11 copy rescaled to metres, assimp's Boxing_Toes; see that
+//! The BVH reader on real motion capture: every take of the shared data's `bvh` folder (CMU
+//! in both cgspeed namings, the bvh11 copy rescaled to metres, assimp's Boxing_Toes; see that
 //! folder's SOURCE.md) parses with the frame and joint counts SOURCE.md gives, its unit is
 //! detected, and mapped to our skeleton it is a plausible human: stature 1.3–2.0 m, rigid
 //! limbs over the whole take, the performer's left on the performer's left, feet on the
-//! floor. The folder is skipped with a note where it does not exist; the small copy in
-//! `tests/data/bvh/cmu_02_03.bvh` (credited in tests/data/bvh/SOURCE.md) is always tested.
-//! Finally random mutations and truncations of that copy never make the reader panic.
+//! floor. The full takes are checked where the shared data is here (`MOCAP_SHARED_DATA`),
+//! skipped with a note elsewhere; the bundled copies in `tests/data/bvh` (`cmu_02_03.bvh`
+//! whole, the first 300 frames of three others, each kept for a quirk; credited in its
+//! SOURCE.md) are always checked. Finally random mutations and truncations of a copy never
+//! make the reader panic.
 //!
 //! `cargo test --release --test bvh_real_files -- --nocapture` prints one line per file.
 
@@ -21,7 +23,8 @@ use nalgebra::{Point3, Vector3};
 use proptest::prelude::*;
 
 const BUNDLED: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/tests/data/bvh/cmu_02_03.bvh");
-const SHARED: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/../shared/data/bvh");
+
+mod support;
 
 /// What SOURCE.md says about a file.
 struct Expected {
@@ -274,19 +277,18 @@ fn bvh_files(dir: &Path) -> Vec<PathBuf> {
 
 #[test]
 fn every_shared_bvh_file_parses_and_maps_to_a_plausible_skeleton() {
-    let dir = Path::new(SHARED);
-    if !dir.is_dir() {
-        println!("note: {SHARED} does not exist here; the shared BVH files are not tested");
+    let Some(dir) = support::shared_data("bvh", "every shared BVH take") else {
         return;
-    }
-    let files = bvh_files(dir);
+    };
+    let files = bvh_files(&dir);
     for expected in &EXPECTED {
         assert!(
             files
                 .iter()
                 .any(|f| f.file_name().unwrap() == expected.file),
-            "{} is missing from {SHARED}",
-            expected.file
+            "{} is missing from {}",
+            expected.file,
+            dir.display()
         );
     }
     let mut mappings_printed = std::collections::HashSet::new();
@@ -341,13 +343,51 @@ fn the_bundled_cmu_02_03_copy_parses_and_maps() {
     );
 }
 
+/// The bundled first 300 frames of three takes, each kept for a quirk: the boxing take's
+/// header that counts one frame less than its data lines (centimetres, ZXY), the bvh11
+/// naming with mixed channel orders (ZYX body, ZXY hands), and its copy rescaled to metres.
+#[test]
+fn the_bundled_excerpts_parse_and_map_to_a_plausible_skeleton() {
+    let excerpt = |full: &Expected, file: &'static str, declared: usize| Expected {
+        file,
+        frames: 300,
+        declared,
+        ..*full
+    };
+    let excerpts = [
+        excerpt(&EXPECTED[0], "assimp_Boxing_Toes_first300.bvh", 299),
+        excerpt(&EXPECTED[7], "cmu_131_01_first300.bvh", 300),
+        excerpt(&EXPECTED[10], "cmu_scaled_131_01_first300.bvh", 300),
+    ];
+    for expected in &excerpts {
+        let path = support::bundled("bvh").join(expected.file);
+        let motion = parse_bvh(&std::fs::read_to_string(&path).unwrap()).unwrap();
+        check_take(expected.file, &motion, Some(expected));
+    }
+    let channel_orders = |file: &str| -> std::collections::BTreeSet<String> {
+        let text = std::fs::read_to_string(support::bundled("bvh").join(file)).unwrap();
+        text.lines()
+            .filter_map(|line| line.trim().strip_prefix("CHANNELS 3 "))
+            .map(str::to_owned)
+            .collect()
+    };
+    assert_eq!(
+        channel_orders("cmu_131_01_first300.bvh").len(),
+        2,
+        "the excerpt keeps both channel orders"
+    );
+}
+
 #[test]
 fn the_boxing_header_mismatch_is_kept_and_reported() {
-    let path = Path::new(SHARED).join("assimp_Boxing_Toes.bvh");
-    if !path.exists() {
-        println!("note: {} does not exist here; skipped", path.display());
+    let excerpt = support::bundled("bvh/assimp_Boxing_Toes_first300.bvh");
+    let motion = parse_bvh(&std::fs::read_to_string(excerpt).unwrap()).unwrap();
+    assert!(motion.frames_disagree());
+    assert_eq!((motion.declared_frames, motion.frames.len()), (299, 300));
+    assert_eq!(motion.frame_time, 0.01);
+    let Some(path) = support::shared_data("bvh/assimp_Boxing_Toes.bvh", "the boxing header") else {
         return;
-    }
+    };
     let motion = parse_bvh(&std::fs::read_to_string(path).unwrap()).unwrap();
     assert!(motion.frames_disagree());
     assert_eq!((motion.declared_frames, motion.frames.len()), (3069, 3070));

@@ -1,40 +1,47 @@
-//! Shot-cut detection on real footage: an edit of the shared clips (four cameras of the lab
-//! capture and the outdoor sports clip, cut together at known frames) is cut where it was
-//! cut, and no shared clip, each a single shot, is cut anywhere (the sports clip flickers as
-//! the jumper passes in front of the sun: a run of large differences that is not a cut).
+//! Shot-cut detection on real footage: an edit of the bundled real clips (three cameras of the
+//! lab capture and the outdoor sports clip, cut together at known frames) is cut where it was
+//! cut, and no real clip, each a single shot, is cut anywhere (the sports clip flickers as
+//! the jumper passes in front of the sun: a run of large differences that is not a cut). The
+//! full shared data's clips are checked too where they are here.
 
 #![allow(clippy::unwrap_used, clippy::expect_used)] // test code: a failed unwrap is a failed test
 
-use std::path::{Path, PathBuf};
+use std::path::Path;
 use std::process::Command;
 
 use mocap_annotator::project::load_project;
 use mocap_annotator::video::cut_detection::detect_cuts;
 use mocap_annotator::video::{FrameSource, SourceOptions};
 
-const SHARED: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/../shared/data");
+mod support;
+
 const BINARY: &str = env!("CARGO_BIN_EXE_mocap-annotator");
 
-fn shared(path: &str) -> PathBuf {
-    Path::new(SHARED).join(path)
-}
+/// Where the edit of [`make_edit`] is cut, and its length.
+const EDIT_CUTS: [u64; 4] = [40, 80, 91, 151];
+const EDIT_FRAMES: u64 = 191;
 
-/// Segments of the shared clips, scaled to one size and cut together: (clip, first frame,
-/// frames). The cuts fall at 40, 80, 100 and 160.
+/// Segments of the bundled real clips, scaled to one size and cut together: (clip, first
+/// frame, frames): the lab's camera 1 (the demo), 2 and 3 (the same room seen from another
+/// side, the hard case), the sports clip, camera 1 again. The cuts fall at [`EDIT_CUTS`].
 fn make_edit(path: &Path) {
-    let lab = "pose2sim_demo/balancing/videos";
+    let demo = Path::new(env!("CARGO_MANIFEST_DIR")).join("assets/demo/cam01.mp4");
     let segments = [
-        (format!("{lab}/cam01.mp4"), 0, 40),
-        (format!("{lab}/cam02.mp4"), 40, 40),
-        (format!("{lab}/cam03.mp4"), 80, 20),
-        ("video/sports2d_demo.mp4".to_owned(), 0, 60),
-        (format!("{lab}/cam01.mp4"), 60, 40),
+        (demo.clone(), 0, 40),
+        (
+            support::bundled("video/lab_balancing_cam02_first40.mp4"),
+            0,
+            40,
+        ),
+        (support::bundled("video/lab_static_cam03.mp4"), 0, 11),
+        (support::bundled("video/sports2d_demo_640.mp4"), 0, 60),
+        (demo, 60, 40),
     ];
     let mut command = Command::new("ffmpeg");
     command.args(["-v", "error", "-y"]);
     let mut graph = String::new();
     for (index, (clip, first, frames)) in segments.iter().enumerate() {
-        command.arg("-i").arg(shared(clip));
+        command.arg("-i").arg(clip);
         graph.push_str(&format!(
             "[{index}:v]trim=start_frame={first}:end_frame={},scale=540:960,setsar=1,\
              settb=1/25,setpts=N[s{index}];",
@@ -55,7 +62,7 @@ fn make_edit(path: &Path) {
 }
 
 #[test]
-fn an_edit_of_the_shared_clips_is_cut_where_it_was_cut() {
+fn an_edit_of_real_clips_is_cut_where_it_was_cut() {
     let dir = tempfile::tempdir().unwrap();
     let edit = dir.path().join("edit.mp4");
     make_edit(&edit);
@@ -70,8 +77,8 @@ fn an_edit_of_the_shared_clips_is_cut_where_it_was_cut() {
         String::from_utf8_lossy(&output.stderr)
     );
     let report: serde_json::Value = serde_json::from_slice(&output.stdout).unwrap();
-    assert_eq!(report["frame_count"], 200);
-    assert_eq!(report["shot_cuts"], serde_json::json!([40, 80, 100, 160]));
+    assert_eq!(report["frame_count"], EDIT_FRAMES);
+    assert_eq!(report["shot_cuts"], serde_json::json!(EDIT_CUTS));
 
     // --write stores them in a project whose video it is, and the project still loads.
     let project_path = dir.path().join("edit.mocap.json");
@@ -93,7 +100,7 @@ fn an_edit_of_the_shared_clips_is_cut_where_it_was_cut() {
         .unwrap();
     assert!(status.status.success(), "{status:?}");
     let project = load_project(&project_path).unwrap();
-    assert_eq!(project.shot_cuts(), [40, 80, 100, 160]);
+    assert_eq!(project.shot_cuts(), EDIT_CUTS);
     // --write on a video is refused, and says why.
     let refused = Command::new(BINARY)
         .arg("detect-cuts")
@@ -106,20 +113,15 @@ fn an_edit_of_the_shared_clips_is_cut_where_it_was_cut() {
 }
 
 #[test]
-fn no_shared_clip_is_cut() {
-    let mut clips = Vec::new();
-    let mut stack = vec![PathBuf::from(SHARED)];
-    while let Some(dir) = stack.pop() {
-        for entry in std::fs::read_dir(&dir).unwrap().flatten() {
-            let path = entry.path();
-            if path.is_dir() {
-                stack.push(path);
-            } else if path.extension().is_some_and(|e| e == "mp4" || e == "webm") {
-                clips.push(path);
-            }
-        }
+fn no_real_clip_is_cut() {
+    let mut clips = vec![Path::new(env!("CARGO_MANIFEST_DIR")).join("assets/demo/cam01.mp4")];
+    clips.extend(support::video_files_under(&support::bundled("video")));
+    assert!(clips.len() >= 7, "{clips:?}");
+    if let Some(shared) = support::shared_data("", "no real clip is cut") {
+        let full = support::video_files_under(&shared);
+        assert!(full.len() >= 10, "{full:?}");
+        clips.extend(full);
     }
-    assert!(clips.len() >= 10, "{clips:?}");
     for clip in clips {
         let mut frames = FrameSource::open(&clip, SourceOptions::frame_rate(25.0)).unwrap();
         let count = frames.info().frame_count;
@@ -159,12 +161,12 @@ fn the_window_detects_the_cuts_of_a_new_video_and_x_toggles_one() {
         harness.step();
         std::thread::sleep(Duration::from_millis(20));
     }
-    assert_eq!(cuts(&harness), [40, 80, 100, 160]);
+    assert_eq!(cuts(&harness), EDIT_CUTS);
     assert!(
         harness
             .state()
             .status()
-            .contains("4 shot cuts (frames 40, 80, 100, 160)"),
+            .contains("4 shot cuts (frames 40, 80, 91, 151)"),
         "{}",
         harness.state().status()
     );
@@ -174,9 +176,9 @@ fn the_window_detects_the_cuts_of_a_new_video_and_x_toggles_one() {
     harness.state_mut().set_frame(80);
     harness.key_press(eframe::egui::Key::X);
     harness.run_steps(2);
-    assert_eq!(cuts(&harness), [40, 100, 160], "X removed the cut at 80");
+    assert_eq!(cuts(&harness), [40, 91, 151], "X removed the cut at 80");
     harness.state_mut().set_frame(120);
     harness.key_press(eframe::egui::Key::X);
     harness.run_steps(2);
-    assert_eq!(cuts(&harness), [40, 100, 120, 160], "X added one at 120");
+    assert_eq!(cuts(&harness), [40, 91, 120, 151], "X added one at 120");
 }

@@ -1,7 +1,8 @@
-//! Frame-accurate decoding, checked against FFmpeg's own command line on every clip of the
-//! shared data: frame N of the decoder is the image `ffmpeg -vf select=eq(n\,N)` gives,
-//! for frames read in order and for random seeks; the frame count is exact; a truncated
-//! file keeps its decodable frames and a missing or corrupt one gives a clear error.
+//! Frame-accurate decoding, checked against FFmpeg's own command line on every real clip at
+//! hand (the bundled copies, and the full shared data where it is here): frame N of the
+//! decoder is the image `ffmpeg -vf select=eq(n\,N)` gives, for frames read in order and for
+//! random seeks; the frame count is exact; a truncated file keeps its decodable frames and a
+//! missing or corrupt one gives a clear error.
 
 #![allow(clippy::unwrap_used, clippy::expect_used)] // test code: a failed unwrap is a failed test
 
@@ -13,28 +14,16 @@ use mocap_annotator::video::{VideoDecoder, VideoError};
 mod support;
 use support::{make_576i, make_clip};
 
-const SHARED: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/../shared/data");
-
+/// The bundled clips (the demo's, and the small copies in `tests/data/video`: H.264 at 1080
+/// and 1088 wide, VP9 at 1080 × 1920 and the sports clip's 640 × 360), and every clip of the
+/// full shared data where it is here.
 fn clips() -> Vec<PathBuf> {
-    let mut clips = Vec::new();
-    let mut stack = vec![PathBuf::from(SHARED)];
-    while let Some(dir) = stack.pop() {
-        let Ok(entries) = std::fs::read_dir(&dir) else {
-            continue;
-        };
-        for entry in entries.flatten() {
-            let path = entry.path();
-            if path.is_dir() {
-                stack.push(path);
-            } else if path.extension().is_some_and(|e| {
-                ["mp4", "webm", "mkv", "avi", "mov"].contains(&e.to_str().unwrap_or(""))
-            }) {
-                clips.push(path);
-            }
-        }
+    let mut clips = vec![Path::new(env!("CARGO_MANIFEST_DIR")).join("assets/demo/cam01.mp4")];
+    clips.extend(support::video_files_under(&support::bundled("video")));
+    if let Some(shared) = support::shared_data("", "every clip decodes as ffmpeg does") {
+        clips.extend(support::video_files_under(&shared));
     }
-    clips.sort();
-    assert!(!clips.is_empty(), "no clips under {SHARED}");
+    assert!(clips.len() >= 7, "{clips:?}");
     clips
 }
 
@@ -107,7 +96,7 @@ fn mean_difference(a: &[u8], b: &[u8]) -> f64 {
 }
 
 #[test]
-fn every_shared_clip_decodes_the_same_frames_as_ffmpeg() {
+fn every_real_clip_decodes_the_same_frames_as_ffmpeg() {
     for clip in clips() {
         let mut decoder = VideoDecoder::open(&clip).unwrap();
         let info = decoder.info().clone();
@@ -262,10 +251,7 @@ fn avi_mjpeg_mov_and_mpeg2_decode_the_same_frames_as_ffmpeg() {
 
 #[test]
 fn a_truncated_file_keeps_its_decodable_frames_and_bad_files_say_so() {
-    let source = clips()
-        .into_iter()
-        .find(|c| c.ends_with("balancing/videos/cam01.mp4"))
-        .unwrap();
+    let source = Path::new(env!("CARGO_MANIFEST_DIR")).join("assets/demo/cam01.mp4");
     let dir = tempfile::tempdir().unwrap();
     // A fragmented copy cut in half: the first half's frames stay readable.
     let fragmented = dir.path().join("fragmented.mp4");
