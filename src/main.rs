@@ -8,12 +8,8 @@ use anyhow::{Context, Result, bail};
 use clap::{Parser, Subcommand, ValueEnum};
 
 use mocap_annotator::eval::calibration::calibration_report;
-use mocap_annotator::export::angles_csv::{angles_csv, ergonomics_summary_json};
-use mocap_annotator::export::bvh::{BvhSettings, BvhUnit, RestPose, actor_bvh, bvh_file_stem};
-use mocap_annotator::export::overlay_video::write_overlay_video;
-use mocap_annotator::export::{
-    cameras_json::cameras_json, joints_csv::joints_csv, write_file_atomic,
-};
+use mocap_annotator::export::bvh::{BvhSettings, BvhUnit, RestPose};
+use mocap_annotator::export::outputs::{OutputRequest, OutputSource, write_outputs};
 use mocap_annotator::motion::shots::Shots;
 use mocap_annotator::motion::{InbetweenSettings, Solution, solve_project, solve_project_tracked};
 use mocap_annotator::project::load_project;
@@ -174,6 +170,16 @@ fn solve(args: &SolveArgs) -> Result<()> {
     let project = load_project(&args.project)?;
     let probed = clip_of_project(&project, &args.project)
         .with_context(|| format!("{}", args.project.display()))?;
+    if let Some((video, reason)) = &probed.unreadable_video
+        && !args.no_tracking
+    {
+        bail!(
+            "{}: cannot read its video {}: {reason}; `--no-tracking` solves without the video \
+             (the in-betweens interpolated)",
+            args.project.display(),
+            video.display()
+        );
+    }
     for warning in &probed.warnings {
         eprintln!("mocap-annotator: warning: {warning}");
     }
@@ -190,11 +196,26 @@ fn solve(args: &SolveArgs) -> Result<()> {
     }
     let solution = solve_with_video(&project, &args.project, &clip, args.no_tracking)
         .with_context(|| format!("{}", args.project.display()))?;
-    let needs_actors = args.joints.is_some()
-        || args.bvh.is_some()
-        || args.angles.is_some()
-        || args.ergonomics_summary.is_some();
-    if !needs_actors {
+    let request = OutputRequest {
+        cameras: args.cameras.clone(),
+        joints: args.joints.clone(),
+        joint_origins: args.joint_origins,
+        bvh: args.bvh.clone(),
+        bvh_settings: BvhSettings {
+            unit: match args.bvh_units {
+                BvhUnits::M => BvhUnit::Metres,
+                BvhUnits::Cm => BvhUnit::Centimetres,
+            },
+            rest: match args.bvh_rest {
+                BvhRest::TPose => RestPose::TPose,
+                BvhRest::APose => RestPose::APose,
+            },
+        },
+        angles: args.angles.clone(),
+        ergonomics_summary: args.ergonomics_summary.clone(),
+        overlay: args.overlay.clone(),
+    };
+    if !request.needs_actors() {
         // Outputs that do not need the actors still succeed; say which actors were skipped.
         for failure in &solution.actor_failures {
             let message = format!("{:#}", anyhow::Error::new(failure.clone())).replace('\n', " ");
@@ -204,90 +225,28 @@ fn solve(args: &SolveArgs) -> Result<()> {
             );
         }
     }
-    // Every output is made before any is written, so a failure leaves no file half-done.
-    let mut outputs: Vec<(PathBuf, Vec<u8>)> = Vec::new();
-    if let Some(path) = &args.cameras {
-        let text = cameras_json(&solution.cameras)
-            .with_context(|| format!("{}: cannot serialize the cameras", path.display()))?;
-        outputs.push((path.clone(), text.into_bytes()));
-    }
-    if needs_actors {
-        let actors = solution
-            .all_actors()
-            .with_context(|| format!("{}", args.project.display()))?;
-        if let Some(path) = &args.joints {
-            outputs.push((
-                path.clone(),
-                joints_csv(actors, clip.frame_count, args.joint_origins).into_bytes(),
-            ));
+    let mut last_percent = u64::MAX;
+    let mut progress = |done: u64, total: u64| {
+        let percent = 100 * done / total.max(1);
+        if percent != last_percent && (percent.is_multiple_of(10) || done == total) {
+            eprintln!("mocap-annotator: overlay video: {done}/{total} frames");
+            last_percent = percent;
         }
-        if let Some(path) = &args.bvh {
-            let settings = BvhSettings {
-                unit: match args.bvh_units {
-                    BvhUnits::M => BvhUnit::Metres,
-                    BvhUnits::Cm => BvhUnit::Centimetres,
-                },
-                rest: match args.bvh_rest {
-                    BvhRest::TPose => RestPose::TPose,
-                    BvhRest::APose => RestPose::APose,
-                },
-            };
-            let ids: Vec<&str> = actors.iter().map(|a| a.actor_id.as_str()).collect();
-            let paths = bvh_paths(path, &ids)?;
-            for (actor, file) in actors.iter().zip(paths) {
-                outputs.push((file, actor_bvh(actor, clip.fps, &settings).into_bytes()));
-            }
-        }
-        if let Some(path) = &args.angles {
-            outputs.push((
-                path.clone(),
-                angles_csv(actors, clip.frame_count).into_bytes(),
-            ));
-        }
-        if let Some(path) = &args.ergonomics_summary {
-            let text = ergonomics_summary_json(actors, clip.frame_count);
-            outputs.push((path.clone(), text.into_bytes()));
-        }
-    }
-    // The overlay video streams frame by frame: made first, so that if it fails nothing else
-    // is written either.
-    if let Some(path) = &args.overlay {
-        let mut last_percent = u64::MAX;
-        let mut progress = |done: u64, total: u64| {
-            let percent = 100 * done / total.max(1);
-            if percent != last_percent && (percent.is_multiple_of(10) || done == total) {
-                eprintln!("mocap-annotator: overlay video: {done}/{total} frames");
-                last_percent = percent;
-            }
-        };
-        if let Some(folder) = path.parent().filter(|f| !f.as_os_str().is_empty()) {
-            std::fs::create_dir_all(folder)
-                .with_context(|| format!("{}: cannot create the folder", folder.display()))?;
-        }
-        write_overlay_video(
-            &project,
-            &args.project,
-            &solution,
-            &clip,
-            path,
-            &mut progress,
-        )
-        .with_context(|| format!("{}: overlay video", path.display()))?;
-    }
-    for (path, bytes) in &outputs {
-        if let Some(folder) = path.parent().filter(|f| !f.as_os_str().is_empty()) {
-            std::fs::create_dir_all(folder)
-                .with_context(|| format!("{}: cannot create the folder", folder.display()))?;
-        }
-        write_file_atomic(path, bytes)
-            .with_context(|| format!("{}: cannot write", path.display()))?;
-    }
+    };
+    let source = OutputSource {
+        project: &project,
+        project_path: &args.project,
+        solution: &solution,
+        clip: &clip,
+    };
+    write_outputs(&request, &source, &mut progress)
+        .with_context(|| format!("{}", args.project.display()))?;
     Ok(())
 }
 
 /// Solves the project; with its video (unless `no_tracking`), the in-betweens are fitted to
-/// the joints tracked in it, with progress on stderr. A video that cannot be opened leaves
-/// the in-betweens interpolated, with a warning.
+/// the joints tracked in it, with progress on stderr. A video that cannot be read stops the
+/// solve (a batch user would not notice in-betweens quietly left interpolated).
 fn solve_with_video(
     project: &Project,
     project_path: &Path,
@@ -298,15 +257,13 @@ fn solve_with_video(
     let Some(video) = video else {
         return Ok(solve_project(project, clip)?);
     };
-    let mut frames = match GrayReadAhead::open(&video, source_options(project, clip.fps)) {
-        Ok(frames) => frames,
-        Err(error) => {
-            eprintln!(
-                "mocap-annotator: warning: {error}: the in-betweens are interpolated, not tracked"
-            );
-            return Ok(solve_project(project, clip)?);
-        }
-    };
+    let mut frames =
+        GrayReadAhead::open(&video, source_options(project, clip.fps)).map_err(|error| {
+            anyhow::anyhow!(
+                "cannot read its video: {error}; `--no-tracking` solves without the video (the \
+                 in-betweens interpolated)"
+            )
+        })?;
     let started = std::time::Instant::now();
     let mut last_tenth = u64::MAX;
     let mut progress = |done: u64, total: u64| {
@@ -391,31 +348,6 @@ fn detect_cuts_command(args: &DetectCutsArgs) -> Result<()> {
         save_project(&project, &args.input)?;
     }
     Ok(())
-}
-
-/// Where each actor's BVH goes: `<dir>/<actor id>.bvh` when `target` is a directory (or ends
-/// with a path separator), else `target` itself, which then allows one actor only.
-fn bvh_paths(target: &Path, actor_ids: &[&str]) -> Result<Vec<PathBuf>> {
-    let is_folder = target.is_dir()
-        || target
-            .as_os_str()
-            .to_string_lossy()
-            .ends_with(std::path::MAIN_SEPARATOR);
-    if is_folder {
-        return Ok(actor_ids
-            .iter()
-            .map(|id| target.join(format!("{}.bvh", bvh_file_stem(id))))
-            .collect());
-    }
-    if actor_ids.len() > 1 {
-        bail!(
-            "{}: the project has {} actors ({}) and a BVH holds one; give a directory for --bvh",
-            target.display(),
-            actor_ids.len(),
-            actor_ids.join(", ")
-        );
-    }
-    Ok(vec![target.to_path_buf()])
 }
 
 fn eval(args: &EvalArgs) -> Result<()> {

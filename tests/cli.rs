@@ -1246,10 +1246,11 @@ fn no_tracking_interpolates_every_inbetween() {
     );
 }
 
-/// A project whose video is missing or corrupt still solves: a warning names the video and
-/// the in-betweens are interpolated.
+/// A project whose video is missing or corrupt does not solve quietly without it: one line
+/// names the video and says that `--no-tracking` solves without it, the exit status is not
+/// zero and nothing is written; with `--no-tracking` it solves, the in-betweens interpolated.
 #[test]
-fn a_missing_or_corrupt_video_warns_and_interpolates() {
+fn a_missing_or_corrupt_video_stops_the_solve_and_names_the_way_out() {
     let scratch = tempfile::TempDir::new().unwrap();
     let mut project: Value = serde_json::from_slice(&fs::read(demo_project()).unwrap()).unwrap();
     for (video, bytes) in [
@@ -1266,15 +1267,120 @@ fn a_missing_or_corrupt_video_warns_and_interpolates() {
         let path = scratch.path().join("project.mocap.json");
         fs::write(&path, serde_json::to_vec_pretty(&project).unwrap()).unwrap();
         let (ok, stderr, rows) = solve_with_origins(&path, &[]);
+        assert!(!ok, "{stderr}");
+        assert_eq!(stderr.trim_end().lines().count(), 1, "{stderr}");
+        assert!(
+            stderr.contains(video) && stderr.contains("--no-tracking"),
+            "{stderr}"
+        );
+        assert!(!stderr.contains("panicked"), "{stderr}");
+        assert!(rows.is_empty(), "a joints CSV was written");
+        let (ok, stderr, rows) = solve_with_origins(&path, &["--no-tracking"]);
         assert!(ok, "{stderr}");
         assert!(
             stderr.contains("warning") && stderr.contains(video),
             "{stderr}"
         );
-        assert!(!stderr.contains("panicked"), "{stderr}");
         let counts = inbetween_origins(&rows);
         assert_eq!(counts.get("interpolated"), Some(&(90 * 19)), "{counts:?}");
     }
+}
+
+/// Every CSV export is valid CSV whatever the actor ids hold (a comma, quotes, a line break,
+/// non-ASCII): read back by the `csv` crate and by Python's `csv` module, every row has the
+/// header's fields and the ids come back as they were. Two actors with ids that make the
+/// same file name get two BVH files.
+#[test]
+fn every_csv_export_reads_back_for_awkward_actor_ids() {
+    let scratch = tempfile::TempDir::new().unwrap();
+    let mut project: Value = serde_json::from_slice(&fs::read(demo_project()).unwrap()).unwrap();
+    let ids = ["sub,ject \"1\"", "línea\nnueva, ü"];
+    let first = project["actors"][0].clone();
+    project["actors"] = json!([
+        { "id": ids[0], "name": first["name"], "color": first["color"] },
+        { "id": ids[1], "name": "Twin", "color": "#3cb44b" },
+    ]);
+    let video = Path::new(demo_project()).with_file_name("cam01.mp4");
+    project["video"]["path"] = json!(video);
+    for keyframe in project["keyframes"].as_array_mut().unwrap() {
+        let joints = keyframe["actors"]["subject"].take();
+        keyframe["actors"] = json!({ ids[0]: joints.clone(), ids[1]: joints });
+    }
+    let path = scratch.path().join("awkward.mocap.json");
+    fs::write(&path, serde_json::to_vec_pretty(&project).unwrap()).unwrap();
+    let (joints, angles, bvh) = (
+        scratch.path().join("joints.csv"),
+        scratch.path().join("angles.csv"),
+        scratch.path().join("bvh/"),
+    );
+    let output = Command::new(BINARY)
+        .arg("solve")
+        .arg(&path)
+        .arg("--no-tracking")
+        .arg("--joint-origins")
+        .arg("--joints")
+        .arg(&joints)
+        .arg("--angles")
+        .arg(&angles)
+        .arg("--bvh")
+        .arg(&bvh)
+        .output()
+        .unwrap();
+    assert!(
+        output.status.success(),
+        "{}",
+        String::from_utf8_lossy(&output.stderr)
+    );
+    for (file, rows_per_frame) in [(&joints, 2 * 19), (&angles, 2)] {
+        let mut reader = csv::Reader::from_path(file).unwrap();
+        let width = reader.headers().unwrap().len();
+        let mut seen = std::collections::BTreeMap::new();
+        let mut rows = 0;
+        for record in reader.records() {
+            let record = record.unwrap();
+            assert_eq!(record.len(), width, "{}: {record:?}", file.display());
+            *seen.entry(record[1].to_owned()).or_insert(0) += 1;
+            rows += 1;
+        }
+        assert_eq!(rows, 100 * rows_per_frame, "{}", file.display());
+        assert_eq!(
+            seen.keys().map(String::as_str).collect::<Vec<_>>(),
+            {
+                let mut sorted = ids.to_vec();
+                sorted.sort();
+                sorted
+            },
+            "{}",
+            file.display()
+        );
+        // Python's csv module reads the same fields.
+        let script = "import csv, json, sys\n\
+            rows = list(csv.reader(open(sys.argv[1], newline='', encoding='utf-8')))\n\
+            print(json.dumps({'widths': sorted({len(r) for r in rows}), 'rows': len(rows) - 1, \
+            'ids': sorted({r[1] for r in rows[1:]})}))";
+        match Command::new("python3")
+            .arg("-c")
+            .arg(script)
+            .arg(file)
+            .output()
+        {
+            Ok(python) if python.status.success() => {
+                let report: Value = serde_json::from_slice(&python.stdout).unwrap();
+                assert_eq!(report["widths"], json!([width]), "{}", file.display());
+                assert_eq!(report["rows"], json!(rows), "{}", file.display());
+                let mut sorted = ids.to_vec();
+                sorted.sort();
+                assert_eq!(report["ids"], json!(sorted), "{}", file.display());
+            }
+            other => println!("note: python3 did not read the CSV ({other:?}); skipped"),
+        }
+    }
+    let mut files: Vec<String> = fs::read_dir(&bvh)
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .collect();
+    files.sort();
+    assert_eq!(files, ["línea_nueva__ü.bvh", "sub_ject__1_.bvh"]);
 }
 
 /// With a video, the clip's size, rate and length are read from it (spec: `video.path`): a

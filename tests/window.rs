@@ -554,3 +554,57 @@ fn playback_runs_slower_and_loops_over_the_shot() {
     );
     assert!(harness.state().is_playing());
 }
+
+/// A project whose video is not where it says: the tools panel says so and offers to locate
+/// it; the file chosen becomes the project's video (an undoable edit) and opens.
+#[test]
+fn a_missing_video_is_offered_to_be_located() {
+    use egui_kittest::kittest::Queryable as _;
+    let dir = tempfile::tempdir().unwrap();
+    let demo = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("assets/demo");
+    let path = dir.path().join("balancing.mocap.json");
+    std::fs::copy(demo.join("balancing.mocap.json"), &path).unwrap();
+    let moved = dir.path().join("footage");
+    std::fs::create_dir(&moved).unwrap();
+    std::fs::copy(demo.join("cam01.mp4"), moved.join("cam01.mp4")).unwrap();
+    let mut harness = harness_opening(&path);
+    let deadline = std::time::Instant::now() + Duration::from_secs(60);
+    while harness.query_by_label("Locate the video…").is_none() {
+        assert!(
+            std::time::Instant::now() < deadline,
+            "no offer to locate the video: {}",
+            harness.state().status()
+        );
+        harness.step();
+        std::thread::sleep(Duration::from_millis(20));
+    }
+    assert!(
+        harness
+            .query_by_label("The video cannot be opened")
+            .is_some()
+    );
+    harness.get_by_label("Locate the video…").click();
+    harness.run_steps(2);
+    assert!(
+        harness
+            .query_by_label("Where is the project's video?")
+            .is_some()
+    );
+    harness.state_mut().relocate_video(&moved.join("cam01.mp4"));
+    let deadline = std::time::Instant::now() + Duration::from_secs(60);
+    while harness.state().video_info().is_none() {
+        assert!(
+            std::time::Instant::now() < deadline,
+            "the video did not open"
+        );
+        harness.step();
+        std::thread::sleep(Duration::from_millis(20));
+    }
+    let project = &harness.state().document().unwrap().project;
+    assert_eq!(project.video_path(), Some("footage/cam01.mp4"));
+    harness.state_mut().undo();
+    assert_eq!(
+        harness.state().document().unwrap().project.video_path(),
+        Some("cam01.mp4")
+    );
+}

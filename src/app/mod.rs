@@ -27,11 +27,7 @@ use eframe::egui::{self, Color32, Key, Modifiers, PointerButton, Pos2, Rect, Sen
 use eframe::egui_wgpu;
 
 use crate::body::Joint;
-use crate::export::angles_csv::{angles_csv, ergonomics_summary_json};
-use crate::export::bvh::{BvhSettings, actor_bvh, bvh_file_stem};
-use crate::export::cameras_json::cameras_json;
-use crate::export::joints_csv::joints_csv;
-use crate::export::overlay_video::write_overlay_video;
+use crate::export::outputs::{OutputRequest, OutputSource, write_outputs};
 use crate::export::write_file_atomic;
 use crate::geometry::calibration::CalibrationError;
 use crate::motion::shots::Shots;
@@ -297,6 +293,8 @@ impl std::fmt::Debug for AnnotatorApp {
 #[derive(Debug, Clone, PartialEq, Eq)]
 enum PromptKind {
     Open,
+    /// Where the project's video is, when it cannot be opened where the project says.
+    LocateVideo,
     SaveAs,
     Export(ExportKind),
 }
@@ -521,6 +519,11 @@ impl AnnotatorApp {
         self.clip
     }
 
+    /// What the opened video says of itself, once it has opened.
+    pub fn video_info(&self) -> Option<&VideoInfo> {
+        self.video.as_ref().and_then(|v| v.info.as_ref())
+    }
+
     pub fn set_frame(&mut self, frame: u64) {
         let last = self.clip.map_or(0, |c| c.frame_count.saturating_sub(1));
         self.frame = frame.min(last);
@@ -665,6 +668,34 @@ impl AnnotatorApp {
                 .collect();
             let _ = write_file_atomic(&file, text.join("\n").as_bytes());
         }
+    }
+
+    /// Points the project at its video found elsewhere (an undoable edit: relative to the
+    /// project's folder when it is inside it), and opens it.
+    pub fn relocate_video(&mut self, video: &Path) {
+        if !video.exists() {
+            self.status = format!("{}: no such file", video.display());
+            return;
+        }
+        let folder = self
+            .doc
+            .as_ref()
+            .and_then(|d| d.path.as_ref())
+            .and_then(|p| p.parent())
+            .map(Path::to_path_buf);
+        let written = folder
+            .as_deref()
+            .and_then(|f| video.strip_prefix(f).ok())
+            .unwrap_or(video)
+            .to_string_lossy()
+            .into_owned();
+        self.apply_edit(EditScope::Everything, false, |p| {
+            if let Some(v) = p.video.as_mut() {
+                v.path = Some(written);
+            }
+        });
+        self.start_video(video);
+        self.status = format!("The video is now {}", video.display());
     }
 
     // ---------------------------------------------------------------------------------
@@ -948,15 +979,19 @@ impl AnnotatorApp {
                     );
                     ctx.request_repaint();
                 };
-                let result = write_overlay_video(
-                    &project,
-                    &project_path,
-                    &solution,
-                    &clip,
-                    &target,
-                    &mut report,
-                )
-                .map_err(|e| e.to_string());
+                let request = OutputRequest {
+                    overlay: Some(target),
+                    ..OutputRequest::default()
+                };
+                let source = OutputSource {
+                    project: &project,
+                    project_path: &project_path,
+                    solution: &solution,
+                    clip: &clip,
+                };
+                let result = write_outputs(&request, &source, &mut report)
+                    .map(|_| ())
+                    .map_err(|e| e.to_string());
                 let _ = done_tx.send(result);
                 ctx.request_repaint();
             });
@@ -1001,9 +1036,11 @@ impl AnnotatorApp {
             .map(|e| e.progress.load(std::sync::atomic::Ordering::SeqCst) as f32 / 1000.0)
     }
 
-    /// Writes one export of the current solution.
+    /// Writes one export of the current solution, through the builder `solve` uses. A BVH of
+    /// several actors goes to the chosen file's folder as `<actor id>.bvh`, as `solve --bvh
+    /// DIR` writes them.
     pub fn export(&mut self, kind: ExportKind, path: &Path) {
-        let (Some(_), Some(clip)) = (&self.doc, self.clip) else {
+        let (Some(doc), Some(clip)) = (&self.doc, self.clip) else {
             return;
         };
         let Some(solution) = &self.solution else {
@@ -1014,53 +1051,61 @@ impl AnnotatorApp {
             self.start_overlay_export(path);
             return;
         }
-        let result: Result<usize, String> = (|| {
-            let actors = solution.all_actors().map_err(|e| e.to_string())?;
-            let mut files: Vec<(PathBuf, Vec<u8>)> = Vec::new();
-            match kind {
-                ExportKind::OverlayVideo => {}
-                ExportKind::ErgonomicsSummary => files.push((
-                    path.into(),
-                    ergonomics_summary_json(actors, clip.frame_count).into_bytes(),
-                )),
-                ExportKind::Joints => files.push((
-                    path.into(),
-                    joints_csv(actors, clip.frame_count, false).into_bytes(),
-                )),
-                ExportKind::Angles => files.push((
-                    path.into(),
-                    angles_csv(actors, clip.frame_count).into_bytes(),
-                )),
-                ExportKind::Cameras => files.push((
-                    path.into(),
-                    cameras_json(&solution.cameras)
-                        .map_err(|e| e.to_string())?
-                        .into_bytes(),
-                )),
-                ExportKind::Bvh => {
-                    let settings = BvhSettings::default();
-                    if actors.len() == 1 {
-                        files.push((
-                            path.into(),
-                            actor_bvh(&actors[0], clip.fps, &settings).into_bytes(),
-                        ));
-                    } else {
-                        for actor in actors {
-                            let file = path
-                                .with_file_name(format!("{}.bvh", bvh_file_stem(&actor.actor_id)));
-                            files.push((file, actor_bvh(actor, clip.fps, &settings).into_bytes()));
-                        }
-                    }
+        let target = Some(path.to_path_buf());
+        let request = match kind {
+            ExportKind::OverlayVideo => return,
+            ExportKind::ErgonomicsSummary => OutputRequest {
+                ergonomics_summary: target,
+                ..OutputRequest::default()
+            },
+            ExportKind::Joints => OutputRequest {
+                joints: target,
+                ..OutputRequest::default()
+            },
+            ExportKind::Angles => OutputRequest {
+                angles: target,
+                ..OutputRequest::default()
+            },
+            ExportKind::Cameras => OutputRequest {
+                cameras: target,
+                ..OutputRequest::default()
+            },
+            ExportKind::Bvh => {
+                let several = solution.actors.len() > 1;
+                let folder = path.parent().filter(|f| !f.as_os_str().is_empty());
+                let bvh = match (several, folder) {
+                    (true, Some(folder)) => folder.to_path_buf(),
+                    (true, None) => PathBuf::from("."),
+                    (false, _) => path.to_path_buf(),
+                };
+                OutputRequest {
+                    bvh: Some(bvh),
+                    ..OutputRequest::default()
                 }
             }
-            let count = files.len();
-            for (file, bytes) in files {
-                write_file_atomic(&file, &bytes).map_err(|e| format!("{}: {e}", file.display()))?;
-            }
-            Ok(count)
-        })();
-        self.status = match result {
-            Ok(n) => format!("Exported {n} file(s) to {}", path.display()),
+        };
+        let project_path = doc
+            .path
+            .clone()
+            .unwrap_or_else(|| PathBuf::from("untitled.mocap.json"));
+        let source = OutputSource {
+            project: &doc.project,
+            project_path: &project_path,
+            solution,
+            clip: &clip,
+        };
+        self.status = match write_outputs(&request, &source, &mut |_, _| {}) {
+            Ok(written) => match written.as_slice() {
+                [one] => format!("Exported {}", one.display()),
+                many => format!(
+                    "Exported {} files to {}",
+                    many.len(),
+                    many.first()
+                        .and_then(|p| p.parent())
+                        .unwrap_or(Path::new("."))
+                        .display()
+                ),
+            },
             Err(e) => format!("Export failed: {e}"),
         };
     }
@@ -1073,7 +1118,7 @@ impl AnnotatorApp {
             .and_then(|p| p.parent().map(Path::to_path_buf))
             .unwrap_or_else(|| std::env::current_dir().unwrap_or_default());
         let name = match &kind {
-            PromptKind::Open => String::new(),
+            PromptKind::Open | PromptKind::LocateVideo => String::new(),
             PromptKind::SaveAs => "clip.mocap.json".into(),
             PromptKind::Export(ExportKind::Bvh) => "motion.bvh".into(),
             PromptKind::Export(ExportKind::Joints) => "joints.csv".into(),
@@ -1091,6 +1136,7 @@ impl AnnotatorApp {
     fn finish_prompt(&mut self, kind: PromptKind, path: PathBuf) {
         match kind {
             PromptKind::Open => self.open_path(&path),
+            PromptKind::LocateVideo => self.relocate_video(&path),
             PromptKind::SaveAs => self.save_as(&path),
             PromptKind::Export(e) => self.export(e, &path),
         }
@@ -1962,6 +2008,18 @@ impl AnnotatorApp {
             return;
         };
         let project = doc.project.clone();
+        if let Some(error) = self.video.as_ref().and_then(|v| v.error.clone()) {
+            egui::Frame::group(ui.style()).show(ui, |ui| {
+                ui.colored_label(
+                    Color32::from_rgb(255, 170, 80),
+                    "The video cannot be opened",
+                );
+                ui.label(error);
+                if ui.button("Locate the video…").clicked() {
+                    self.prompt(PromptKind::LocateVideo);
+                }
+            });
+        }
         ui.heading("Tools");
         ui.horizontal(|ui| {
             ui.selectable_value(&mut self.tool, Tool::Select, "Select (V)");
@@ -2632,6 +2690,7 @@ impl AnnotatorApp {
         if let Some(mut prompt) = self.path_prompt.clone() {
             let title = match &prompt.kind {
                 PromptKind::Open => "Open a project or a video",
+                PromptKind::LocateVideo => "Where is the project's video?",
                 PromptKind::SaveAs => "Save the project as",
                 PromptKind::Export(_) => "Export to",
             };
@@ -2649,7 +2708,9 @@ impl AnnotatorApp {
                     }
                     if ui.button("Browse…").clicked() {
                         let picked = match prompt.kind {
-                            PromptKind::Open => rfd::FileDialog::new().pick_file(),
+                            PromptKind::Open | PromptKind::LocateVideo => {
+                                rfd::FileDialog::new().pick_file()
+                            }
                             _ => rfd::FileDialog::new().save_file(),
                         };
                         if let Some(p) = picked {

@@ -4,8 +4,6 @@
 //! is undefined in that frame (the horizontal angle of a vertical segment). Also the per-clip
 //! ergonomics summary of `solve --ergonomics-summary`. The README documents each column.
 
-use std::fmt::Write;
-
 use serde_json::json;
 
 use crate::body::posture::{PostureAngles, posture_angles};
@@ -23,17 +21,11 @@ pub const SCORE_COLUMNS: [&str; 4] = [
     "reba_action_level",
 ];
 
-/// The header: `frame,actor,source`, the angle columns, then the score columns.
-pub fn header() -> String {
-    let mut header = String::from("frame,actor,source");
-    for (name, _) in neutral_columns() {
-        header.push(',');
-        header.push_str(&name);
-    }
-    for name in SCORE_COLUMNS {
-        header.push(',');
-        header.push_str(name);
-    }
+/// The header: `frame`, `actor`, `source`, the angle columns, then the score columns.
+pub fn header() -> Vec<String> {
+    let mut header: Vec<String> = ["frame", "actor", "source"].map(str::to_owned).to_vec();
+    header.extend(neutral_columns().into_iter().map(|(name, _)| name));
+    header.extend(SCORE_COLUMNS.map(str::to_owned));
     header
 }
 
@@ -52,50 +44,50 @@ fn neutral_columns() -> Vec<(String, Option<f64>)> {
     .columns()
 }
 
-/// The CSV text for every actor over the clip.
-pub fn angles_csv(actors: &[ActorSolution], frame_count: u64) -> String {
-    let column_count = neutral_columns().len() + SCORE_COLUMNS.len();
-    let mut text = String::with_capacity(420 * actors.len() * frame_count as usize);
-    text.push_str(&header());
-    text.push('\n');
+/// The CSV for every actor over the clip (written by the `csv` crate: RFC 4180 quoting).
+pub fn angles_csv(actors: &[ActorSolution], frame_count: u64) -> Vec<u8> {
+    let header = header();
+    let mut csv = super::csv_writer(420 * actors.len() * frame_count as usize);
+    // Writing into memory fails only on allocation, which aborts anyway.
+    let _ = csv.write_record(&header);
+    let mut row: Vec<String> = Vec::with_capacity(header.len());
     for frame in 0..frame_count as usize {
         for actor in actors {
             let Some(joints) = actor.joints(frame) else {
                 continue;
             };
             let source = actor.poses[frame].1;
-            let _ = write!(text, "{frame},{},{}", actor.actor_id, source.name());
+            row.clear();
+            row.push(frame.to_string());
+            row.push(actor.actor_id.clone());
+            row.push(source.name().to_owned());
             match posture_angles(&joints) {
                 Some(angles) => {
                     for (_, value) in angles.columns() {
-                        match value {
-                            Some(v) => {
-                                let _ = write!(text, ",{v:.2}");
-                            }
-                            None => text.push(','),
-                        }
+                        row.push(value.map(|v| format!("{v:.2}")).unwrap_or_default());
                     }
                     let (rula, reba) = frame_scores(&angles);
                     match rula {
                         Some(r) => {
-                            let _ = write!(text, ",{},{}", r.grand_score, r.action_level.number());
+                            row.push(r.grand_score.to_string());
+                            row.push(r.action_level.number().to_string());
                         }
-                        None => text.push_str(",,"),
+                        None => row.extend([String::new(), String::new()]),
                     }
                     match reba {
                         Some(r) => {
-                            let _ =
-                                write!(text, ",{},{}", r.reba_score, r.risk_level.action_level());
+                            row.push(r.reba_score.to_string());
+                            row.push(r.risk_level.action_level().to_string());
                         }
-                        None => text.push_str(",,"),
+                        None => row.extend([String::new(), String::new()]),
                     }
                 }
-                None => text.push_str(&",".repeat(column_count)),
+                None => row.resize(header.len(), String::new()),
             }
-            text.push('\n');
+            let _ = csv.write_record(&row);
         }
     }
-    text
+    super::csv_bytes(csv)
 }
 
 /// The per-clip ergonomics summary of every actor: the share of the clip's frames in each

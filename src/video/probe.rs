@@ -21,6 +21,9 @@ pub struct ProjectClip {
     /// Values written in the project that the video contradicts, and a video that could not
     /// be opened: one sentence each, for the user.
     pub warnings: Vec<String>,
+    /// The project's video file when it could not be opened, and why (the clip's values are
+    /// then the project's).
+    pub unreadable_video: Option<(std::path::PathBuf, String)>,
 }
 
 /// Why the clip is not known.
@@ -54,6 +57,7 @@ pub fn clip_of_project(project: &Project, project_path: &Path) -> Result<Project
             clip: written?,
             video: None,
             warnings: Vec::new(),
+            unreadable_video: None,
         });
     };
     let opened = FrameSource::probe(&video_path, source_options(project, project.written_fps()));
@@ -73,6 +77,7 @@ pub fn clip_of_project(project: &Project, project_path: &Path) -> Result<Project
                 },
                 video: Some(info),
                 warnings,
+                unreadable_video: None,
             })
         }
         Err(error) => match written {
@@ -82,6 +87,7 @@ pub fn clip_of_project(project: &Project, project_path: &Path) -> Result<Project
                 warnings: vec![format!(
                     "{error}: the clip's size, rate and length are the project's"
                 )],
+                unreadable_video: Some((video_path, error.to_string())),
             }),
             Err(ProjectError::ClipUnknown { field, .. }) => Err(ClipError::VideoUnreadable {
                 field,
