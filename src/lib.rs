@@ -13,6 +13,7 @@ pub mod ergonomics;
 pub mod eval;
 pub mod export;
 pub mod geometry;
+pub mod image;
 pub mod motion;
 pub mod parallel;
 pub mod project;

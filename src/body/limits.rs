@@ -15,6 +15,7 @@
 
 use nalgebra::{Rotation3, Vector3};
 
+use super::robust::smooth_hinge;
 use super::skeleton::{Bone, Pose};
 
 /// How many residuals [`limit_residuals`] writes.
@@ -22,8 +23,7 @@ pub const LIMIT_RESIDUALS: usize = 20;
 
 /// The amount by which `value` leaves `[low, high]` (degrees), in units of 10°.
 fn outside(value_deg: f64, low: f64, high: f64) -> f64 {
-    super::fit::smooth_hinge((low - value_deg) / 10.0)
-        + super::fit::smooth_hinge((value_deg - high) / 10.0)
+    smooth_hinge((low - value_deg) / 10.0) + smooth_hinge((value_deg - high) / 10.0)
 }
 
 /// The angle between two directions (degrees).
@@ -72,6 +72,13 @@ pub fn limit_residuals(pose: &Pose, out: &mut [f64]) {
     }
     let n = out.len().min(LIMIT_RESIDUALS);
     out[..n].copy_from_slice(&all[..n]);
+}
+
+/// The sum of the squared limit residuals of a pose (0 inside every range of motion).
+pub fn limit_cost(pose: &Pose) -> f64 {
+    let mut residuals = [0.0; LIMIT_RESIDUALS];
+    limit_residuals(pose, &mut residuals);
+    residuals.iter().map(|r| r * r).sum()
 }
 
 /// The actor's left or right.

@@ -5,6 +5,7 @@ pub mod fit;
 pub mod joint;
 pub mod limits;
 pub mod posture;
+pub mod robust;
 pub mod skeleton;
 
 pub use joint::Joint;

@@ -137,6 +137,33 @@ impl PinholeCamera {
         (self.rotation.inverse() * direction_in_camera).normalize()
     }
 
+    /// Where the ray through a pixel meets the sphere of `radius` about `centre` (world
+    /// coordinates): the two points (nearer first), or, where the ray misses it, the ray's
+    /// point nearest the sphere's centre. A limb bone seen in one view lies on its child's
+    /// ray at its length from its parent: the two points are its mirror ambiguity.
+    pub fn ray_meets_sphere(
+        &self,
+        point_in_image: &Point2<f64>,
+        centre: &Point3<f64>,
+        radius: f64,
+    ) -> RaySphere {
+        let origin = self.centre_in_world();
+        let ray = self.ray_in_world(point_in_image);
+        let to_centre = centre - origin;
+        let along = ray.dot(&to_centre);
+        let discriminant = along * along - (to_centre.norm_squared() - radius * radius);
+        if discriminant <= 0.0 {
+            return RaySphere::Miss {
+                nearest: origin + ray * along,
+            };
+        }
+        let root = discriminant.sqrt();
+        RaySphere::Meets {
+            near: origin + ray * (along - root),
+            far: origin + ray * (along + root),
+        }
+    }
+
     /// Whether every number of the camera is finite.
     pub fn is_finite(&self) -> bool {
         self.focal_px.is_finite()
@@ -146,6 +173,15 @@ impl PinholeCamera {
             && self.rotation.matrix().iter().all(|v| v.is_finite())
             && self.translation.iter().all(|v| v.is_finite())
     }
+}
+
+/// Where a camera ray meets a sphere ([`PinholeCamera::ray_meets_sphere`]).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum RaySphere {
+    /// The two points where the ray crosses the sphere, nearer the camera first.
+    Meets { near: Point3<f64>, far: Point3<f64> },
+    /// The ray passes the sphere by: its point nearest the sphere's centre.
+    Miss { nearest: Point3<f64> },
 }
 
 /// K for a square-pixel, zero-skew camera.

@@ -152,6 +152,20 @@ impl<'a> LeastSquaresProblem<'a> {
         }
     }
 
+    /// Every block's residuals at `x`, in the order the blocks were added (to split the cost
+    /// by what the blocks stand for).
+    pub fn block_residuals(&self, x: &[f64]) -> Vec<Vec<f64>> {
+        self.blocks
+            .iter()
+            .map(|block| {
+                let local: Vec<f64> = block.parameters.iter().map(|&p| x[p]).collect();
+                let mut residuals = vec![0.0; block.residual_count];
+                (block.evaluate)(&local, &mut residuals);
+                residuals
+            })
+            .collect()
+    }
+
     /// Minimizes the cost from `x`, in place.
     pub fn solve(&self, x: &mut [f64], options: &SolverOptions) -> SolverReport {
         let n = self.parameter_count;

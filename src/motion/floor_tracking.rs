@@ -24,11 +24,10 @@ use crate::geometry::calibration::{FloorView, Intrinsics, calibrate_static, repr
 use crate::project::{CameraMotion, ClipInfo, Project};
 
 use super::cameras::{FrameCamera, floor_views, interpolate_camera};
-use super::inbetween::Cancelled;
 use super::shots::Shots;
 use super::tracking::{
-    ChainedPoint, GrayFrames, GrayImage, PixelWindow, Pyramid, TrackStep, TrackerSettings,
-    checked_step,
+    Cancelled, ChainedPoint, GrayFrames, GrayImage, PixelWindow, Pyramid, TrackStep,
+    TrackerSettings, checked_step,
 };
 
 /// A tracked camera must reproject its fused corners within this (RMS, square pixels).

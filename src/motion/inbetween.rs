@@ -37,13 +37,14 @@ use super::cameras::FrameCamera;
 use super::floor_tracking::FloorTrackCache;
 use super::shots::{Shots, tracking_spans};
 use super::tracking::{
-    GrayFrames, GrayImage, PixelWindow, Pyramid, TrackStep, TrackerSettings, track_chain,
+    Cancelled, GrayFrames, GrayImage, PixelWindow, Pyramid, TrackStep, TrackerSettings, track_chain,
 };
 use crate::body::fit::ActorFit;
-use crate::body::limits::{LIMIT_RESIDUALS, limit_residuals};
+use crate::body::limits::limit_cost;
 use crate::body::skeleton::ANKLE_HEIGHT_FRACTION;
 use crate::body::{Bone, BoneLengths, Joint, Pose};
 use crate::geometry::PinholeCamera;
+use crate::geometry::camera::RaySphere;
 use crate::project::Project;
 
 /// Where one joint's value on one frame came from.
@@ -284,11 +285,6 @@ impl TrackCache {
         self.spans.is_empty()
     }
 }
-
-/// The in-betweens were cancelled (the progress callback said stop).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, thiserror::Error)]
-#[error("the in-betweens were cancelled")]
-pub struct Cancelled;
 
 /// The in-betweens of one actor with tracking: `poses` (one per frame, the prediction) are
 /// replaced between key-frames by poses fitted to the fused tracks, and the traces say where
@@ -601,12 +597,6 @@ struct FusedTarget {
 /// Every joint's target on one frame (none where no track survived).
 type FrameTargets = [Option<FusedTarget>; Joint::COUNT];
 
-fn limit_cost(pose: &Pose) -> f64 {
-    let mut residuals = [0.0; LIMIT_RESIDUALS];
-    limit_residuals(pose, &mut residuals);
-    residuals.iter().map(|r| r * r).sum()
-}
-
 /// The direction from `parent` of length `length` whose end lies on the ray through
 /// `target` nearest to `predicted` (a unit vector); the direction to the ray's nearest point
 /// where the ray misses the sphere.
@@ -617,24 +607,19 @@ fn ray_sphere_direction(
     length: f64,
     predicted: &Vector3<f64>,
 ) -> Option<[Vector3<f64>; 2]> {
-    let origin = camera.centre_in_world();
-    let ray = camera.ray_in_world(target);
-    let to_parent = parent - origin;
-    let along = to_parent.dot(&ray);
-    let closest = origin + ray * along;
-    let miss = (closest - parent).norm_squared();
-    let half_chord_sq = length * length - miss;
-    let candidates = if half_chord_sq <= 0.0 {
-        let d = (closest - parent).try_normalize(1e-12)?;
-        [d, d]
-    } else {
-        let half = half_chord_sq.sqrt();
-        let near = ((origin + ray * (along - half)) - parent).try_normalize(1e-12)?;
-        let far = ((origin + ray * (along + half)) - parent).try_normalize(1e-12)?;
-        if near.dot(predicted) >= far.dot(predicted) {
-            [near, far]
-        } else {
-            [far, near]
+    let candidates = match camera.ray_meets_sphere(target, parent, length) {
+        RaySphere::Miss { nearest } => {
+            let d = (nearest - parent).try_normalize(1e-12)?;
+            [d, d]
+        }
+        RaySphere::Meets { near, far } => {
+            let near = (near - parent).try_normalize(1e-12)?;
+            let far = (far - parent).try_normalize(1e-12)?;
+            if near.dot(predicted) >= far.dot(predicted) {
+                [near, far]
+            } else {
+                [far, near]
+            }
         }
     };
     Some(candidates)

@@ -16,26 +16,12 @@
 
 use nalgebra::{Matrix2, Point2, Vector2};
 
-/// One 8-bit luminance image, rows top to bottom without padding.
-#[derive(Clone, PartialEq, Eq)]
-pub struct GrayImage {
-    pub width: u32,
-    pub height: u32,
-    pub pixels: Vec<u8>,
-}
+pub use crate::image::{GrayFrames, GrayImage};
 
-impl std::fmt::Debug for GrayImage {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        write!(f, "GrayImage({}x{})", self.width, self.height)
-    }
-}
-
-/// A source of luminance frames for tracking, in presentation order (a video file, a folder
-/// of images, or frames made by a test). Sequential requests should be cheap.
-pub trait GrayFrames {
-    /// Frame `index`, or why it cannot be had.
-    fn gray_frame(&mut self, index: u64) -> Result<GrayImage, String>;
-}
+/// Tracking was cancelled (the progress callback said stop).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, thiserror::Error)]
+#[error("tracking was cancelled")]
+pub struct Cancelled;
 
 /// A rectangle of the frame in whole pixels: `x0..x1`, `y0..y1`.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]

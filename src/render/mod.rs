@@ -16,7 +16,7 @@ use std::sync::Arc;
 
 use eframe::wgpu;
 
-use crate::video::RgbaFrame;
+use crate::image::RgbaFrame;
 
 pub use scene::{Primitive, Shape};
 

@@ -15,7 +15,7 @@
 //! shot boundary detection algorithms", SPIE 1999) with the adaptive local threshold of
 //! Yeo & Liu (1995). Dissolves and fades are not detected: the user adds those cuts.
 
-use crate::motion::tracking::{GrayFrames, GrayImage};
+use crate::image::{GrayFrames, GrayImage};
 
 /// Bins of the luminance histogram.
 const HISTOGRAM_BINS: usize = 32;

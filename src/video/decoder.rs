@@ -20,8 +20,9 @@ use ffmpeg::util::format::Pixel;
 use ffmpeg::{Rational, format, frame, media};
 use ffmpeg_next as ffmpeg;
 
-use super::{RgbaFrame, VideoError, VideoInfo, rotate_ccw};
-use crate::motion::tracking::GrayImage;
+use super::{RgbaFrame, VideoError, VideoInfo};
+use crate::image::GrayImage;
+use crate::image::rotate_ccw;
 
 /// How many frames past the one decoded last a request may be and still be decoded onwards
 /// rather than by seeking.

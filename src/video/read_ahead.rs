@@ -9,7 +9,7 @@ use std::sync::mpsc::{self, Receiver, Sender, SyncSender, TryRecvError};
 use std::thread::JoinHandle;
 
 use super::{FrameSource, SourceOptions, VideoError, VideoInfo};
-use crate::motion::tracking::{GrayFrames, GrayImage};
+use crate::image::{GrayFrames, GrayImage};
 
 /// How many frames the thread decodes ahead of the tracker (1080p: 2 MB each).
 pub const READ_AHEAD_FRAMES: usize = 8;

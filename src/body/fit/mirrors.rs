@@ -1,0 +1,140 @@
+//! The mirror pass: after the first bundle adjustment, each key-frame's trunk is tried
+//! leaning the other way in depth and with its hip line on the other side (kept when the
+//! key-frame's cost drops by a margin), then every limb bone on the other intersection of
+//! its child's ray with the sphere about its parent (kept when the cost drops), each
+//! candidate refined with the lengths fixed.
+
+use nalgebra::Rotation3;
+
+use super::KeyframeObservations;
+use super::adjustment::refine_keyframe;
+use super::placement::{LIMB_BONES, ray_sphere_directions};
+use crate::body::{Bone, BoneLengths, Pose};
+use crate::geometry::PinholeCamera;
+
+/// The mirror of a bone's direction about its child's line of sight (the other intersection
+/// of the child's ray with the sphere around the parent).
+fn mirrored(
+    pose: &Pose,
+    lengths: &BoneLengths,
+    camera: &PinholeCamera,
+    bone: Bone,
+) -> Option<Pose> {
+    let joints = pose.joint_positions(lengths);
+    let (parent, child) = bone.joints();
+    let child_in_image = camera.project(&joints[child.index()])?;
+    let (near, far) = ray_sphere_directions(
+        camera,
+        &joints[parent.index()],
+        lengths.get(bone),
+        &child_in_image,
+    );
+    let far = far?;
+    let current = pose.direction(bone);
+    let other = if current.dot(&near) > current.dot(&far) {
+        far
+    } else {
+        near
+    };
+    let mut flipped = *pose;
+    flipped.set_direction(bone, other);
+    Some(flipped)
+}
+
+/// How much a trunk mirror must lower a key-frame's cost to be kept (a χ² margin: the
+/// planar trunk's two sides often differ by less than the clicks' noise).
+const TRUNK_FLIP_MARGIN: f64 = 16.0;
+
+/// The trunk's mirror hypotheses: the neck on the other intersection of its ray with the
+/// sphere about the pelvis (the trunk leaning the other way in depth) — the chest alone, with
+/// the head and clavicles carried along, or with the pelvis too — and the hip line on its
+/// other side (the pelvis turned the other way in depth).
+fn mirrored_trunk(pose: &Pose, lengths: &BoneLengths, camera: &PinholeCamera) -> Vec<Pose> {
+    let joints = pose.joint_positions(lengths);
+    let other_side = |bone: Bone| -> Option<Rotation3<f64>> {
+        let (parent, child) = bone.joints();
+        let child_in_image = camera.project(&joints[child.index()])?;
+        let (near, far) = ray_sphere_directions(
+            camera,
+            &joints[parent.index()],
+            lengths.get(bone),
+            &child_in_image,
+        );
+        let far = far?;
+        let current = pose.direction(bone);
+        let other = if current.dot(&near) > current.dot(&far) {
+            far
+        } else {
+            near
+        };
+        if current.cross(&other).norm().atan2(current.dot(&other)) < 15f64.to_radians() {
+            return None;
+        }
+        Rotation3::rotation_between(&current, &other)
+    };
+    let mut out = Vec::new();
+    if let Some(q) = other_side(Bone::Trunk) {
+        let mut chest = *pose;
+        chest.chest = q * pose.chest;
+        out.push(chest);
+        let mut upper = chest;
+        for bone in [Bone::Head, Bone::LeftClavicle, Bone::RightClavicle] {
+            upper.set_direction(bone, q * pose.direction(bone));
+        }
+        out.push(upper);
+        let mut both = chest;
+        both.pelvis = q * pose.pelvis;
+        out.push(both);
+    }
+    if let Some(q) = other_side(Bone::RightPelvis) {
+        let mut pelvis = *pose;
+        pelvis.pelvis = q * pose.pelvis;
+        out.push(pelvis);
+    }
+    out
+}
+
+/// Tries the mirror side of the trunk and of every limb bone of one key-frame's pose, each
+/// refined with the lengths fixed, and keeps what lowers the cost; whether anything changed.
+pub(super) fn try_mirrors(
+    observation: &KeyframeObservations,
+    global: &[f64],
+    lengths: &BoneLengths,
+    pose: &mut Pose,
+) -> bool {
+    let mut changed = false;
+    let (_, mut best_cost) = refine_keyframe(observation, global, pose, 0);
+    // The trunk's mirrors first (the trunk is nearly planar, so its lean in depth is
+    // the weakest part of the EPnP placement), kept only when they lower the cost by a
+    // clear margin: measured on the 11 BVH takes 274 -> 257 mm MPJPE, 18.1° -> 17.4°;
+    // without the margin 260 mm, but camera 2 of the lab clip went 174 -> 196 mm.
+    for flipped in mirrored_trunk(pose, lengths, &observation.camera) {
+        let (candidate, cost) = refine_keyframe(observation, global, &flipped, 10);
+        if cost < best_cost - TRUNK_FLIP_MARGIN {
+            *pose = candidate;
+            best_cost = cost;
+            changed = true;
+        }
+    }
+    // Every bone, not only the guessed ones: after the bundle adjustment has moved the
+    // lengths, a side chosen by the limits or by continuity can be the wrong one too
+    // (measured: 173 -> 140 mm MPJPE on three CMU takes, at twice the time).
+    for &bone in &LIMB_BONES {
+        let Some(flipped) = mirrored(pose, lengths, &observation.camera, bone) else {
+            continue;
+        };
+        // A mirror within 15° of the current side is the same basin: the bundle
+        // adjustment already settled it, and refining it again only costs time.
+        let (a, b) = (pose.direction(bone), flipped.direction(bone));
+        if a.cross(&b).norm().atan2(a.dot(&b)) < 15f64.to_radians() {
+            continue;
+        }
+        let (candidate, cost) = refine_keyframe(observation, global, &flipped, 10);
+        if cost < best_cost {
+            *pose = candidate;
+            best_cost = cost;
+            changed = true;
+        }
+    }
+    changed
+}

@@ -1,0 +1,182 @@
+//! The fit's priors: on the lengths (the default proportions of the stature, left/right
+//! symmetry, the stature itself, known or 1.70 m) and on each pose (the joint limits of
+//! [`crate::body::limits`], each direction's unit gauge, the spine little bent, the clavicles
+//! near rest, the ankles near 90°).
+
+use nalgebra::{Rotation3, Vector3};
+
+use super::parameters::{
+    CHEST_ROTATION, LN_STATURE, PELVIS_ROTATION, direction_offset, unit_direction,
+};
+use super::{DEFAULT_STATURE_M, FitSettings};
+use crate::body::Bone;
+use crate::body::limits::{
+    Side, angle_deg, arm_limit_residuals, head_limit_residual, leg_limit_residuals,
+    trunk_limit_residuals,
+};
+use crate::geometry::least_squares::LeastSquaresProblem;
+use crate::geometry::rotation::{angle_between_deg, rotation_from_vector};
+
+/// What a residual block of the fit stands for (the cost breakdown's terms).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub(super) enum Term {
+    /// One key-frame's reprojections, hints, floor and contact ([`super::residuals`]).
+    Observation,
+    Limits,
+    Spine,
+    Clavicle,
+    Gauge,
+    Ankle,
+}
+
+/// Standard deviation of ln(bone length) around the default proportions of the stature.
+pub(super) const PROPORTION_SIGMA: f64 = 0.15;
+
+/// Priors on the lengths and the stature (globals only).
+pub(super) fn length_prior_residuals(global: &[f64], settings: &FitSettings, out: &mut [f64]) {
+    let ln_stature = global[LN_STATURE];
+    let mut k = 0;
+    for bone in Bone::ALL {
+        out[k] =
+            (global[bone.index()] - (bone.stature_fraction().ln() + ln_stature)) / PROPORTION_SIGMA;
+        k += 1;
+    }
+    for bone in Bone::ALL {
+        let mirror = bone.mirror();
+        if mirror.index() > bone.index() {
+            out[k] = (global[bone.index()] - global[mirror.index()]) / 0.03;
+            k += 1;
+        }
+    }
+    out[k] = match settings.stature_m {
+        Some(h) => (ln_stature - h.ln()) / 0.02,
+        None => (ln_stature - DEFAULT_STATURE_M.ln()) / 0.12,
+    };
+}
+
+pub(super) const LENGTH_PRIOR_RESIDUALS: usize = Bone::COUNT + 8 + 1;
+
+const CLAVICLE_SIGMA_DEG: f64 = 20.0;
+const SPINE_SIGMA_DEG: f64 = 30.0;
+
+/// The ankle's prior: the angle between the shank and the foot (ankle to the ball of the
+/// foot) near 90° (σ 15°). The foot is the shortest clicked segment after the hand and its
+/// depth is the least observed: without the prior its direction was 25° off on the 11 BVH
+/// takes, with it 20° (mean segment direction 17.39° -> 16.46°, the lab's 4 cameras 206.9
+/// -> 201.8 mm). The centre was chosen among 70°, 80°, 90° and 100° on both (the angle in
+/// the CMU takes has a median of 87-100°; 70° is the rest pose's, lab 217.6 mm).
+const ANKLE_NEUTRAL_DEG: f64 = 90.0;
+const ANKLE_SIGMA_DEG: f64 = 15.0;
+
+fn ankle_prior_residual(shank: &Vector3<f64>, foot: &Vector3<f64>) -> f64 {
+    (angle_deg(shank, foot) - ANKLE_NEUTRAL_DEG) / ANKLE_SIGMA_DEG
+}
+
+/// The residuals of a pose alone (its parameters at `offset`): each direction's unit gauge,
+/// the joint limits, and the priors that the spine is little bent, the clavicles near rest
+/// and the ankles near 90°; as separate blocks, each reading only the bones it judges (the
+/// trunk, the head, each clavicle, each arm, each leg), so that each block's numeric
+/// Jacobian perturbs 6 to 12 parameters instead of the pose's 54 (measured: a single block
+/// was 38 % of the fit's time). Returns the term of each block added, in order.
+pub(super) fn add_pose_only_blocks(
+    problem: &mut LeastSquaresProblem<'_>,
+    offset: usize,
+) -> Vec<Term> {
+    let mut terms = Vec::new();
+    let pelvis_and_chest = || (PELVIS_ROTATION.start..CHEST_ROTATION.end).collect::<Vec<_>>();
+    let chest = || CHEST_ROTATION.collect::<Vec<_>>();
+    let pelvis = || PELVIS_ROTATION.collect::<Vec<_>>();
+    let rotation = |p: &[f64]| rotation_from_vector(&Vector3::new(p[0], p[1], p[2]));
+    let with_directions = |first: Vec<usize>, bones: &[Bone]| {
+        let mut indices: Vec<usize> = first.iter().map(|i| offset + i).collect();
+        for bone in bones {
+            let d = offset + direction_offset(*bone);
+            indices.extend(d..d + 3);
+        }
+        indices
+    };
+    // Each free direction's unit gauge, with its derivative 10·d/|d|.
+    for bone in Bone::FREE {
+        terms.push(Term::Gauge);
+        problem.add_block_with_jacobian(with_directions(Vec::new(), &[bone]), 1, |p, r, j| {
+            let d = Vector3::new(p[0], p[1], p[2]);
+            let norm = d.norm();
+            r[0] = (norm - 1.0) * 10.0;
+            if !j.is_empty() {
+                let slope = if norm > 1e-12 {
+                    d * (10.0 / norm)
+                } else {
+                    Vector3::zeros()
+                };
+                j[..3].copy_from_slice(slope.as_slice());
+            }
+        });
+    }
+    terms.push(Term::Limits);
+    problem.add_hinge_block(with_directions(pelvis_and_chest(), &[]), 3, move |p, r| {
+        let (pelvis, chest) = (rotation(&p[0..3]), rotation(&p[3..6]));
+        r.copy_from_slice(&trunk_limit_residuals(&pelvis, &chest));
+    });
+    // A weak prior that the spine is not bent or twisted (the trunk's length is otherwise
+    // free to slide the neck along its line of sight).
+    terms.push(Term::Spine);
+    problem.add_block(with_directions(pelvis_and_chest(), &[]), 1, move |p, r| {
+        r[0] = angle_between_deg(&rotation(&p[0..3]), &rotation(&p[3..6])) / SPINE_SIGMA_DEG;
+    });
+    terms.push(Term::Limits);
+    problem.add_hinge_block(with_directions(chest(), &[Bone::Head]), 1, move |p, r| {
+        let head = unit_direction(&p[3..6]);
+        r[0] = head_limit_residual(&rotation(&p[0..3]), &head);
+    });
+    // The clavicles stay near their rest direction in the chest (they move ±20° or so).
+    for bone in [Bone::LeftClavicle, Bone::RightClavicle] {
+        terms.push(Term::Clavicle);
+        problem.add_block(with_directions(chest(), &[bone]), 1, move |p, r| {
+            let clavicle = unit_direction(&p[3..6]);
+            r[0] = clavicle_angle_deg(&rotation(&p[0..3]), &clavicle, bone) / CLAVICLE_SIGMA_DEG;
+        });
+    }
+    for side in [Side::Left, Side::Right] {
+        let three = |p: &[f64]| [3, 6, 9].map(|at| unit_direction(&p[at..at + 3]));
+        let arm = side.arm();
+        terms.push(Term::Limits);
+        problem.add_hinge_block(with_directions(chest(), &arm), 3, move |p, r| {
+            let [upper, fore, hand] = three(p);
+            r.copy_from_slice(&arm_limit_residuals(
+                &rotation(&p[0..3]),
+                &upper,
+                &fore,
+                &hand,
+            ));
+        });
+        let leg = side.leg();
+        terms.push(Term::Limits);
+        problem.add_hinge_block(with_directions(pelvis(), &leg), 5, move |p, r| {
+            let [thigh, shank, foot] = three(p);
+            r.copy_from_slice(&leg_limit_residuals(
+                side,
+                &rotation(&p[0..3]),
+                &thigh,
+                &shank,
+                &foot,
+            ));
+        });
+        let [_, shank, foot] = leg;
+        terms.push(Term::Ankle);
+        problem.add_block(
+            with_directions(Vec::new(), &[shank, foot]),
+            1,
+            move |p, r| {
+                let shank = unit_direction(&p[0..3]);
+                let foot = unit_direction(&p[3..6]);
+                r[0] = ankle_prior_residual(&shank, &foot);
+            },
+        );
+    }
+    terms
+}
+
+/// The angle between a clavicle's direction in the chest frame and its rest direction.
+fn clavicle_angle_deg(chest: &Rotation3<f64>, clavicle: &Vector3<f64>, bone: Bone) -> f64 {
+    angle_deg(&(chest.inverse() * clavicle), &bone.rest_direction())
+}
