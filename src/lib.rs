@@ -16,6 +16,7 @@ pub mod geometry;
 pub mod image;
 pub mod motion;
 pub mod parallel;
+pub mod pose;
 pub mod project;
 pub mod render;
 pub mod video;
