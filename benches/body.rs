@@ -41,11 +41,7 @@ fn observations(count: usize) -> Vec<KeyframeObservations> {
                     depth: None,
                 })
             });
-            KeyframeObservations {
-                frame: 10 * k as u64,
-                camera,
-                joints: marks,
-            }
+            KeyframeObservations::clicked(10 * k as u64, camera, marks)
         })
         .collect()
 }

@@ -105,3 +105,10 @@ pub trait GrayFrames {
     /// Frame `index`, or why it cannot be had.
     fn gray_frame(&mut self, index: u64) -> Result<GrayImage, String>;
 }
+
+/// A source of RGBA frames in presentation order (a video file, a folder of images, or
+/// frames made by a test), for the pose network. Sequential requests should be cheap.
+pub trait RgbaFrames {
+    /// Frame `index`, or why it cannot be had.
+    fn rgba_frame(&mut self, index: u64) -> Result<std::sync::Arc<RgbaFrame>, String>;
+}

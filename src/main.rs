@@ -10,14 +10,19 @@ use clap::{Parser, Subcommand, ValueEnum};
 use mocap_annotator::eval::calibration::calibration_report;
 use mocap_annotator::export::bvh::{BvhSettings, BvhUnit, RestPose};
 use mocap_annotator::export::outputs::{OutputRequest, OutputSource, write_outputs};
+use mocap_annotator::motion::network::NetworkSettings;
 use mocap_annotator::motion::shots::Shots;
-use mocap_annotator::motion::{InbetweenSettings, Solution, solve_project, solve_project_tracked};
+use mocap_annotator::motion::{
+    InbetweenSettings, Solution, refine_with_network, solve_project, solve_project_tracked,
+};
+use mocap_annotator::pose::LandmarkModel;
+use mocap_annotator::pose::cache::{CacheKey, PoseCache};
 use mocap_annotator::project::load_project;
 use mocap_annotator::project::save_project;
 use mocap_annotator::project::{ClipInfo, Project};
 use mocap_annotator::video::cut_detection::detect_cuts;
 use mocap_annotator::video::probe::{clip_of_project, source_options};
-use mocap_annotator::video::{GrayReadAhead, SourceOptions};
+use mocap_annotator::video::{FrameSource, GrayReadAhead, SourceOptions};
 
 #[derive(Parser, Debug)]
 #[command(
@@ -40,6 +45,39 @@ enum Command {
     Eval(EvalArgs),
     /// Find the hard shot cuts of a video, or of a project's video, and print them (JSON).
     DetectCuts(DetectCutsArgs),
+    /// Add 2D detections from another program (OpenPose JSON folder, COCO keypoint results)
+    /// to a project, as its `detections` of one actor; the file is rewritten atomically.
+    ImportDetections(ImportDetectionsArgs),
+}
+
+#[derive(clap::Args, Debug)]
+struct ImportDetectionsArgs {
+    /// The project file.
+    project: PathBuf,
+    /// A folder of OpenPose JSON files (one per frame).
+    #[arg(long, value_name = "DIR", conflicts_with = "coco")]
+    openpose: Option<PathBuf>,
+    /// COCO-style keypoint results (a JSON list of {image_id, keypoints, score}).
+    #[arg(long, value_name = "FILE.json")]
+    coco: Option<PathBuf>,
+    /// The OpenPose layout (found from the files when not given).
+    #[arg(long, value_enum)]
+    layout: Option<OpenPoseLayout>,
+    /// The actor the detections are of (the project's first actor when not given).
+    #[arg(long)]
+    actor: Option<String>,
+    /// The view the detections are of (the first view when not given).
+    #[arg(long)]
+    view: Option<String>,
+    /// Added to each file's frame number.
+    #[arg(long, default_value_t = 0, allow_hyphen_values = true)]
+    frame_offset: i64,
+}
+
+#[derive(Copy, Clone, Debug, PartialEq, Eq, ValueEnum)]
+enum OpenPoseLayout {
+    Body25,
+    Body25b,
 }
 
 #[derive(clap::Args, Debug)]
@@ -80,9 +118,18 @@ struct SolveArgs {
     /// Share of the clip in each RULA action level and REBA risk level, per actor (JSON).
     #[arg(long, value_name = "FILE.json")]
     ergonomics_summary: Option<PathBuf>,
-    /// Interpolate the in-betweens only: do not track the joints in the video.
+    /// Solve without the video: the in-betweens interpolated only, no pose network.
     #[arg(long)]
     no_tracking: bool,
+    /// Do not run the pose network on the video (its 2D proposals and 3D prior).
+    #[arg(long)]
+    no_network: bool,
+    /// Another file of the pose landmark model than the bundled one.
+    #[arg(long, value_name = "FILE.tflite")]
+    pose_model: Option<PathBuf>,
+    /// The pose network looks at every Nth frame between key-frames (key-frames always).
+    #[arg(long, value_name = "N", default_value_t = 1)]
+    network_step: u64,
     /// Add `origin` (clicked, estimated, tracked, interpolated) and `confidence` columns to
     /// the joints CSV, after the spec's columns.
     #[arg(long)]
@@ -144,6 +191,7 @@ fn main() -> ExitCode {
         Some(Command::Solve(args)) => solve(&args),
         Some(Command::Eval(args)) => eval(&args),
         Some(Command::DetectCuts(args)) => detect_cuts_command(&args),
+        Some(Command::ImportDetections(args)) => import_detections_command(&args),
         None => open_window(cli.file.as_deref()),
     };
     match result {
@@ -194,8 +242,26 @@ fn solve(args: &SolveArgs) -> Result<()> {
             shot.end - 1
         );
     }
-    let solution = solve_with_video(&project, &args.project, &clip, args.no_tracking)
-        .with_context(|| format!("{}", args.project.display()))?;
+    let network = if args.no_tracking || args.no_network || project.video_path().is_none() {
+        None
+    } else {
+        let model = match &args.pose_model {
+            Some(path) => LandmarkModel::from_file(path)?,
+            None => LandmarkModel::bundled()?,
+        };
+        Some(NetworkSettings {
+            model,
+            step: args.network_step.max(1),
+        })
+    };
+    let solution = solve_with_video(
+        &project,
+        &args.project,
+        &clip,
+        args.no_tracking,
+        network.as_ref(),
+    )
+    .with_context(|| format!("{}", args.project.display()))?;
     let request = OutputRequest {
         cameras: args.cameras.clone(),
         joints: args.joints.clone(),
@@ -245,41 +311,34 @@ fn solve(args: &SolveArgs) -> Result<()> {
 }
 
 /// Solves the project; with its video (unless `no_tracking`), the in-betweens are fitted to
-/// the joints tracked in it, with progress on stderr. A video that cannot be read stops the
-/// solve (a batch user would not notice in-betweens quietly left interpolated).
+/// the joints tracked in it, and then, with `network`, every actor fitted again with what the
+/// pose network sees in the video; progress on stderr. A video that cannot be read stops
+/// the solve (a batch user would not notice in-betweens quietly left interpolated).
 fn solve_with_video(
     project: &Project,
     project_path: &Path,
     clip: &ClipInfo,
     no_tracking: bool,
+    network: Option<&NetworkSettings>,
 ) -> Result<Solution> {
     let video = project.video_file(project_path).filter(|_| !no_tracking);
     let Some(video) = video else {
         return Ok(solve_project(project, clip)?);
     };
-    let mut frames =
-        GrayReadAhead::open(&video, source_options(project, clip.fps)).map_err(|error| {
-            anyhow::anyhow!(
-                "cannot read its video: {error}; `--no-tracking` solves without the video (the \
-                 in-betweens interpolated)"
-            )
-        })?;
-    let started = std::time::Instant::now();
-    let mut last_tenth = u64::MAX;
-    let mut progress = |done: u64, total: u64| {
-        let tenth = 10 * done / total.max(1);
-        if tenth != last_tenth && started.elapsed().as_secs_f64() > 1.0 {
-            eprintln!("mocap-annotator: tracking: {} %", 100 * done / total.max(1));
-            last_tenth = tenth;
-        }
-        true
+    let unreadable = |error: &dyn std::fmt::Display| {
+        anyhow::anyhow!(
+            "cannot read its video: {error}; `--no-tracking` solves without the video (the \
+             in-betweens interpolated)"
+        )
     };
-    let (solution, stats) = solve_project_tracked(
+    let options = source_options(project, clip.fps);
+    let mut frames = GrayReadAhead::open(&video, options).map_err(|e| unreadable(&e))?;
+    let (mut solution, stats) = solve_project_tracked(
         project,
         clip,
         &mut frames,
         &InbetweenSettings::default(),
-        &mut progress,
+        &mut progress_on_stderr("tracking"),
     )?;
     for (first, last, why) in &stats.untracked_spans {
         eprintln!(
@@ -287,7 +346,100 @@ fn solve_with_video(
             video.display()
         );
     }
+    let Some(network) = network else {
+        return Ok(solution);
+    };
+    let mut rgba = FrameSource::open(&video, options).map_err(|e| unreadable(&e))?;
+    let cache_file = PoseCache::file_beside(project_path);
+    let key = CacheKey::new(network.model.name(), &video, options.field_rate);
+    let mut cache = PoseCache::load_or_new(&cache_file, key);
+    let stats = refine_with_network(
+        project,
+        clip,
+        &mut solution,
+        &mut rgba,
+        network,
+        &mut cache,
+        &mut progress_on_stderr("pose network"),
+    )?;
+    if let Err(error) = cache.save(&cache_file) {
+        eprintln!(
+            "mocap-annotator: warning: {}: cannot keep the pose network's results: {error}",
+            cache_file.display()
+        );
+    }
+    if stats.swaps > 0 {
+        eprintln!(
+            "mocap-annotator: {} frame(s) where the pose network swapped left and right were not used",
+            stats.swaps
+        );
+    }
+    for (frame, why) in stats.skipped.iter().take(3) {
+        eprintln!("mocap-annotator: warning: pose network, frame {frame}: {why}");
+    }
     Ok(solution)
+}
+
+/// A progress callback that prints `what: N %` on stderr every tenth, once it has taken a
+/// second.
+fn progress_on_stderr(what: &'static str) -> impl FnMut(u64, u64) -> bool {
+    let started = std::time::Instant::now();
+    let mut last_tenth = u64::MAX;
+    move |done: u64, total: u64| {
+        let tenth = 10 * done / total.max(1);
+        if tenth != last_tenth && started.elapsed().as_secs_f64() > 1.0 {
+            eprintln!("mocap-annotator: {what}: {} %", 100 * done / total.max(1));
+            last_tenth = tenth;
+        }
+        true
+    }
+}
+
+fn import_detections_command(args: &ImportDetectionsArgs) -> Result<()> {
+    use mocap_annotator::pose::import::{
+        KeypointLayout, add_detections, detections_for_actor, read_coco_results,
+        read_openpose_folder,
+    };
+    let mut project = load_project(&args.project)?;
+    let detected = match (&args.openpose, &args.coco) {
+        (Some(folder), _) => read_openpose_folder(
+            folder,
+            args.layout.map(|l| match l {
+                OpenPoseLayout::Body25 => KeypointLayout::Body25,
+                OpenPoseLayout::Body25b => KeypointLayout::Body25B,
+            }),
+            args.frame_offset,
+        )?,
+        (None, Some(file)) => read_coco_results(file, args.frame_offset)?,
+        (None, None) => bail!("say what to import: --openpose DIR or --coco FILE.json"),
+    };
+    let actor = match &args.actor {
+        Some(actor) => actor.clone(),
+        None => project
+            .actors
+            .first()
+            .map(|a| a.id.clone())
+            .with_context(|| {
+                format!(
+                    "{}: the project has no actor to give the detections to (add one, or say \
+                     --actor)",
+                    args.project.display()
+                )
+            })?,
+    };
+    let detections = detections_for_actor(&project, &actor, args.view.as_deref(), &detected)
+        .with_context(|| format!("{}", args.project.display()))?;
+    let count = detections.frames.len();
+    add_detections(&mut project, detections);
+    // Saving validates: a frame past the clip or a point far outside the image is refused
+    // and the file is left as it was.
+    save_project(&project, &args.project)?;
+    eprintln!(
+        "mocap-annotator: {}: {count} frames of detections of {actor:?} ({})",
+        args.project.display(),
+        detected.layout.map_or("?", |l| l.source_name())
+    );
+    Ok(())
 }
 
 fn detect_cuts_command(args: &DetectCutsArgs) -> Result<()> {

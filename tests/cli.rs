@@ -1192,11 +1192,12 @@ fn inbetween_origins(rows: &[Vec<String>]) -> std::collections::BTreeMap<String,
     counts
 }
 
-/// With its video, the demo's in-betweens are tracked: most in-between joints say `tracked`,
-/// with a confidence and a reprojection error; key-frame joints say `clicked` or `estimated`.
+/// With its video and without the pose network, the demo's in-betweens are tracked: most
+/// in-between joints say `tracked`, with a confidence and a reprojection error; key-frame
+/// joints say `clicked` or `estimated`.
 #[test]
 fn the_demo_inbetweens_are_tracked_in_its_video() {
-    let (ok, stderr, rows) = solve_with_origins(Path::new(demo_project()), &[]);
+    let (ok, stderr, rows) = solve_with_origins(Path::new(demo_project()), &["--no-network"]);
     assert!(ok, "{stderr}");
     assert_eq!(
         rows[0].join(","),
@@ -1229,6 +1230,75 @@ fn the_demo_inbetweens_are_tracked_in_its_video() {
         tracked * 2 > total,
         "only {tracked} of {total} in-between joints tracked"
     );
+}
+
+/// With its video, the pose network looks at every frame: the in-between joints are fitted
+/// to its proposals (`proposed`, with its confidence), the key-frames keep their clicks and
+/// get the network's joints the user did not click; its results are kept beside the project,
+/// and a second solve reuses them. A file that is not the model is refused, naming it.
+#[test]
+fn the_pose_network_proposes_the_inbetweens_and_keeps_its_results() {
+    let scratch = tempfile::TempDir::new().unwrap();
+    let demo = Path::new(demo_project());
+    for file in ["balancing.mocap.json", "cam01.mp4"] {
+        fs::copy(demo.with_file_name(file), scratch.path().join(file)).unwrap();
+    }
+    let project = scratch.path().join("balancing.mocap.json");
+    let started = std::time::Instant::now();
+    let (ok, stderr, rows) = solve_with_origins(&project, &[]);
+    let first = started.elapsed();
+    assert!(ok, "{stderr}");
+    assert_eq!(rows.len(), 1 + 100 * 19);
+    let mut origins = std::collections::BTreeMap::new();
+    for row in &rows[1..] {
+        let confidence: f64 = row[9].parse().unwrap();
+        assert!((0.0..=1.0).contains(&confidence), "{row:?}");
+        *origins.entry((row[6].clone(), row[8].clone())).or_insert(0) += 1;
+        if row[8] == "proposed" {
+            assert!(
+                confidence > 0.0 && row[7].parse::<f64>().unwrap().is_finite(),
+                "{row:?}"
+            );
+        }
+    }
+    let count = |source: &str, origin: &str| {
+        origins
+            .get(&(source.to_owned(), origin.to_owned()))
+            .copied()
+            .unwrap_or(0)
+    };
+    assert!(
+        count("inbetween", "proposed") > 80 * 19 * 8 / 10,
+        "{origins:?}"
+    );
+    assert!(count("keyframe", "clicked") >= 10 * 16, "{origins:?}");
+    // The hands, never clicked in the demo, are the network's on the key-frames.
+    assert!(count("keyframe", "proposed") >= 10 * 2, "{origins:?}");
+    let cache = scratch.path().join("balancing.pose-cache.json");
+    assert!(cache.exists(), "no cache beside the project");
+    let kept = fs::read(&cache).unwrap();
+    let started = std::time::Instant::now();
+    let (ok, stderr, again) = solve_with_origins(&project, &[]);
+    assert!(ok, "{stderr}");
+    let differing = again.iter().zip(&rows).filter(|(a, b)| a != b).count();
+    assert_eq!(differing, 0, "the cached results gave another solution");
+    assert_eq!(again.len(), rows.len());
+    assert_eq!(fs::read(&cache).unwrap(), kept, "nothing new to keep");
+    assert!(
+        started.elapsed() < first,
+        "the second solve ({:?}) ran the network again ({first:?})",
+        started.elapsed()
+    );
+    let garbage = scratch.path().join("model.tflite");
+    fs::write(&garbage, b"not a model").unwrap();
+    let (ok, stderr, _) =
+        solve_with_origins(&project, &["--pose-model", garbage.to_str().unwrap()]);
+    assert!(!ok);
+    assert!(
+        stderr.contains("model.tflite") && stderr.contains("pose landmark model"),
+        "{stderr}"
+    );
+    assert_eq!(stderr.trim_end().lines().count(), 1, "{stderr}");
 }
 
 /// `--no-tracking` interpolates every in-between, and the spec's columns stay the same.
@@ -1598,4 +1668,87 @@ fn a_clip_of_non_square_pixels_solves_as_its_square_equivalent() {
     let mean = distances.iter().sum::<f64>() / distances.len() as f64;
     let max = distances.iter().copied().fold(0.0, f64::max);
     assert!(mean < 0.01 && max < 0.05, "mean {mean} m, max {max} m");
+}
+
+/// `import-detections --openpose DIR` adds the actor's person of every OpenPose file (two
+/// people a frame here: the subject chosen near the clicks and followed) as the project's
+/// detections, rewriting it atomically; the solve then fits the frames between key-frames to
+/// them (`detected`). A folder that is not OpenPose's is refused and the project kept.
+#[test]
+fn openpose_detections_are_imported_for_the_actor_and_used() {
+    let scratch = tempfile::TempDir::new().unwrap();
+    let project = scratch.path().join("demo.mocap.json");
+    let mut document: Value = serde_json::from_slice(&fs::read(demo_project()).unwrap()).unwrap();
+    document["video"] = json!({ "width": 1080, "height": 1920, "fps": 60.0, "frame_count": 100 });
+    fs::write(&project, serde_json::to_vec_pretty(&document).unwrap()).unwrap();
+    let folder =
+        Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/pose2sim/balancing_cam01_json");
+    let output = Command::new(BINARY)
+        .args(["import-detections"])
+        .arg(&project)
+        .arg("--openpose")
+        .arg(&folder)
+        .output()
+        .unwrap();
+    assert!(
+        output.status.success(),
+        "{}",
+        String::from_utf8_lossy(&output.stderr)
+    );
+    let imported: Value = serde_json::from_slice(&fs::read(&project).unwrap()).unwrap();
+    let detections = &imported["detections"][0];
+    assert_eq!(detections["actor"], "subject");
+    assert_eq!(detections["source"], "openpose-body25b");
+    let frames = detections["frames"].as_object().unwrap();
+    assert_eq!(frames.len(), 20);
+    // On the key-frames (the demo's clicks are these files' subject) the same points.
+    for frame in [0u64, 10] {
+        let click = &imported["keyframes"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .find(|k| k["frame"] == frame)
+            .unwrap()["actors"]["subject"]["joints"]["left_knee"]["px"];
+        let detected = &frames[&frame.to_string()]["left_knee"];
+        for axis in 0..2 {
+            let (c, d) = (
+                click[axis].as_f64().unwrap(),
+                detected[axis].as_f64().unwrap(),
+            );
+            assert!(
+                (c - d).abs() < 0.1,
+                "frame {frame}: click {c}, detection {d}"
+            );
+        }
+    }
+    let (ok, stderr, rows) = solve_with_origins(&project, &[]);
+    assert!(ok, "{stderr}");
+    let detected = rows[1..]
+        .iter()
+        .filter(|r| r[6] == "inbetween" && r[8] == "detected")
+        .count();
+    assert!(detected > 18 * 14, "{detected} detected in-between joints");
+    // Not OpenPose's: refused, the project as it was.
+    let before = fs::read(&project).unwrap();
+    let bad = scratch.path().join("bad");
+    fs::create_dir(&bad).unwrap();
+    fs::write(
+        bad.join("frame_0001.json"),
+        b"{\"people\": [{\"pose_keypoints_2d\": [1, 2]}]}",
+    )
+    .unwrap();
+    let output = Command::new(BINARY)
+        .args(["import-detections"])
+        .arg(&project)
+        .arg("--openpose")
+        .arg(&bad)
+        .output()
+        .unwrap();
+    assert!(!output.status.success());
+    let stderr = String::from_utf8_lossy(&output.stderr);
+    assert!(
+        stderr.contains("frame_0001.json") && stderr.contains("75"),
+        "{stderr}"
+    );
+    assert_eq!(fs::read(&project).unwrap(), before);
 }

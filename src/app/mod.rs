@@ -2830,6 +2830,7 @@ fn new_actor(id: &str) -> Actor {
         color: None,
         height_m: None,
         skeleton: None,
+        bone_lengths_m: Default::default(),
         extra: Default::default(),
     }
 }

@@ -88,6 +88,35 @@ impl Bone {
         self as usize
     }
 
+    /// The bone's name in the project file (`actors[].bone_lengths_m`) and the outputs.
+    pub const fn name(self) -> &'static str {
+        match self {
+            Bone::LeftPelvis => "left_pelvis",
+            Bone::RightPelvis => "right_pelvis",
+            Bone::Trunk => "trunk",
+            Bone::Head => "head",
+            Bone::LeftClavicle => "left_clavicle",
+            Bone::RightClavicle => "right_clavicle",
+            Bone::LeftUpperArm => "left_upper_arm",
+            Bone::RightUpperArm => "right_upper_arm",
+            Bone::LeftForearm => "left_forearm",
+            Bone::RightForearm => "right_forearm",
+            Bone::LeftHand => "left_hand",
+            Bone::RightHand => "right_hand",
+            Bone::LeftThigh => "left_thigh",
+            Bone::RightThigh => "right_thigh",
+            Bone::LeftShank => "left_shank",
+            Bone::RightShank => "right_shank",
+            Bone::LeftFoot => "left_foot",
+            Bone::RightFoot => "right_foot",
+        }
+    }
+
+    /// The bone of that name.
+    pub fn from_name(name: &str) -> Option<Bone> {
+        Bone::ALL.iter().copied().find(|b| b.name() == name)
+    }
+
     /// (parent joint, child joint).
     pub const fn joints(self) -> (Joint, Joint) {
         match self {

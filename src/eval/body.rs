@@ -262,6 +262,7 @@ pub fn body_scenario(
         color: None,
         height_m: None,
         skeleton: None,
+        bone_lengths_m: Default::default(),
         extra: Default::default(),
     });
     for &k in &keyframe_indices {

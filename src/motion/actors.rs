@@ -11,23 +11,19 @@
 //! --inbetweens`, 11 takes, panning camera: Hermite blends of every rotation 18.54° against
 //! 17.63° for slerp; a spline of the pelvis position alone 266 mm MPJPE against 261 mm).
 
-use nalgebra::{Point2, Point3, Vector3};
+use nalgebra::{Point3, Vector3};
 
 use crate::body::fit::{
-    ActorFit, DepthOrder, FitError, FitSettings, JointObservation, KeyframeObservations, fit_actor,
+    ActorFit, Evidence, FitError, FitSettings, KeyframeObservations, fit_actor,
 };
-use crate::body::{Joint, Pose};
+use crate::body::{Bone, Joint, Pose};
 use crate::geometry::rotation::slerp_rotation;
-use crate::project::{DepthHint, Project};
+use crate::project::Project;
 
 use super::cameras::FrameCamera;
-use super::inbetween::{JointTrace, untracked_traces};
+use super::evidence::{ExtraEvidence, FrameEvidence, actor_evidence};
+use super::inbetween::JointTrace;
 use super::shots::{KeyedFrom, Shots, keyed_from};
-
-/// The click uncertainty of a joint the user marked as seen, in pixels.
-pub const CLICK_SIGMA_PX: f64 = 2.0;
-/// ... and of one marked occluded (placed by guessing).
-pub const OCCLUDED_SIGMA_PX: f64 = 8.0;
 
 /// Where a frame's pose of an actor came from.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
@@ -71,63 +67,42 @@ pub fn actor_observations(
     actor_id: &str,
     cameras: &[FrameCamera],
 ) -> Vec<KeyframeObservations> {
-    let mut observations = Vec::new();
-    for keyframe in &project.keyframes {
-        let Some(marks) = keyframe.actors.get(actor_id) else {
-            continue;
-        };
-        let Some(camera) = cameras.get(keyframe.frame as usize) else {
-            continue;
-        };
-        let mut joints = [None; Joint::COUNT];
-        for (joint, mark) in marks.marked_joints() {
-            joints[joint.index()] = Some(JointObservation {
-                point_in_image: Point2::new(mark.px[0], mark.px[1]),
-                sigma_px: if mark.occluded {
-                    OCCLUDED_SIGMA_PX
-                } else {
-                    CLICK_SIGMA_PX
-                },
-                depth: mark.depth.map(|d| match d {
-                    DepthHint::Nearer => DepthOrder::Nearer,
-                    DepthHint::Farther => DepthOrder::Farther,
-                }),
-            });
-        }
-        if joints.iter().any(Option::is_some) {
-            observations.push(KeyframeObservations {
-                frame: keyframe.frame,
-                camera: camera.camera,
-                joints,
-            });
-        }
-    }
-    observations
+    actor_evidence(project, actor_id, cameras, ExtraEvidence::default())
+        .into_iter()
+        .map(|e| e.observations)
+        .collect()
 }
 
 /// Fits every actor that has marks (actors without any are skipped): the solutions, and the
 /// actors that could not be fitted yet with why (an actor being annotated may have too few
-/// joints; that does not stop the cameras or the other actors).
+/// joints; that does not stop the cameras or the other actors). `extra` adds what a pose
+/// network found ([`actor_evidence`]).
 pub fn solve_actors(
     project: &Project,
     cameras: &[FrameCamera],
     frame_count: u64,
+    extra: ExtraEvidence<'_>,
 ) -> (Vec<ActorSolution>, Vec<(String, FitError)>) {
     let mut solutions = Vec::new();
     let mut failures = Vec::new();
     for actor in &project.actors {
-        let observations = actor_observations(project, &actor.id, cameras);
-        if observations.is_empty() {
+        let evidence = actor_evidence(project, &actor.id, cameras, extra);
+        if evidence.is_empty() {
             continue;
         }
         let settings = FitSettings {
             stature_m: actor.height_m,
+            known_lengths_m: std::array::from_fn(|i| {
+                actor.bone_lengths_m.get(Bone::ALL[i].name()).copied()
+            }),
             ..FitSettings::default()
         };
+        let observations: Vec<KeyframeObservations> =
+            evidence.iter().map(|e| e.observations.clone()).collect();
         match fit_actor(&observations, &settings) {
             Ok(fit) => {
                 let poses = interpolate_poses(&fit, &Shots::of_project(project, frame_count));
-                let traces = untracked_traces(&fit, project, &actor.id, frame_count);
+                let traces = fitted_traces(&fit, &evidence, frame_count);
                 solutions.push(ActorSolution {
                     actor_id: actor.id.clone(),
                     fit,
@@ -141,16 +116,45 @@ pub fn solve_actors(
     (solutions, failures)
 }
 
+/// Per frame, per joint: on the fitted frames where each target came from and how far the
+/// fit lies from it; interpolated elsewhere.
+pub fn fitted_traces(
+    fit: &ActorFit,
+    evidence: &[FrameEvidence],
+    frame_count: u64,
+) -> Vec<[JointTrace; Joint::COUNT]> {
+    let mut traces = vec![[JointTrace::INTERPOLATED; Joint::COUNT]; frame_count as usize];
+    for keyframe in &fit.keyframes {
+        let (Some(slot), Some(found)) = (
+            traces.get_mut(keyframe.frame as usize),
+            evidence
+                .iter()
+                .find(|e| e.observations.frame == keyframe.frame),
+        ) else {
+            continue;
+        };
+        *slot = std::array::from_fn(|i| JointTrace {
+            reprojection_px: keyframe.reprojection_px[i],
+            ..found.traces[i]
+        });
+    }
+    traces
+}
+
 /// One pose per frame of `shots`' clip from the key-frame poses: [`interpolate_pose`]
 /// between the key-frames of a shot, the nearest key-frame's pose before its first and after
 /// its last, never across a cut ([`keyed_from`]).
 pub fn interpolate_poses(fit: &ActorFit, shots: &Shots) -> Vec<(Pose, PoseSource)> {
     let frames: Vec<u64> = fit.keyframes.iter().map(|k| k.frame).collect();
     let pose = |i: usize| fit.keyframes[i].pose;
+    let source = |i: usize| match fit.keyframes[i].evidence {
+        Evidence::Keyframe => PoseSource::Keyframe,
+        Evidence::Detections => PoseSource::Inbetween,
+    };
     keyed_from(&frames, shots)
         .into_iter()
         .map(|from| match from {
-            KeyedFrom::Key(i) => (pose(i), PoseSource::Keyframe),
+            KeyedFrom::Key(i) => (pose(i), source(i)),
             KeyedFrom::Between(a, b, s) => (
                 interpolate_pose(&pose(a), &pose(b), s),
                 PoseSource::Inbetween,

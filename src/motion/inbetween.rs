@@ -56,6 +56,10 @@ pub enum JointOrigin {
     Estimated,
     /// Between key-frames, fitted to a 2D track.
     Tracked,
+    /// Fitted to the pose network's 2D joint (a proposal of the network, not the user's).
+    Proposed,
+    /// Fitted to a 2D detection imported from another program (the project's `detections`).
+    Detected,
     /// Between key-frames, from the interpolation of the key-frames alone.
     Interpolated,
 }
@@ -66,6 +70,8 @@ impl JointOrigin {
             JointOrigin::Clicked => "clicked",
             JointOrigin::Estimated => "estimated",
             JointOrigin::Tracked => "tracked",
+            JointOrigin::Proposed => "proposed",
+            JointOrigin::Detected => "detected",
             JointOrigin::Interpolated => "interpolated",
         }
     }
@@ -76,16 +82,28 @@ impl JointOrigin {
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct JointTrace {
     pub origin: JointOrigin,
-    /// In [0, 1]: 1 for a click, the track's confidence for a tracked joint, 0 otherwise.
+    /// In [0, 1]: 1 for a click, the track's confidence for a tracked joint, the network's
+    /// or the detector's for a proposed or detected one, 0 otherwise.
     pub confidence: f64,
     pub reprojection_px: Option<f64>,
+    /// The 2D target the joint was fitted to on this frame (a click, a track, a detection),
+    /// in image pixels.
+    pub target_px: Option<[f64; 2]>,
 }
 
 impl JointTrace {
+    /// A joint of a fitted frame without a 2D target of its own.
+    pub const ESTIMATED: JointTrace = JointTrace {
+        origin: JointOrigin::Estimated,
+        confidence: 0.0,
+        reprojection_px: None,
+        target_px: None,
+    };
     pub const INTERPOLATED: JointTrace = JointTrace {
         origin: JointOrigin::Interpolated,
         confidence: 0.0,
         reprojection_px: None,
+        target_px: None,
     };
 }
 
@@ -146,15 +164,16 @@ fn keyframe_traces(
         .find(|k| k.frame == frame)
         .and_then(|k| k.actors.get(actor_id));
     std::array::from_fn(|i| {
-        let clicked = marks.is_some_and(|m| m.joints.contains_key(Joint::ALL[i].name()));
+        let click = marks.and_then(|m| m.joints.get(Joint::ALL[i].name()));
         JointTrace {
-            origin: if clicked {
+            origin: if click.is_some() {
                 JointOrigin::Clicked
             } else {
                 JointOrigin::Estimated
             },
-            confidence: if clicked { 1.0 } else { 0.0 },
+            confidence: if click.is_some() { 1.0 } else { 0.0 },
             reprojection_px: reprojection_px[i],
+            target_px: click.map(|mark| mark.px),
         }
     })
 }
@@ -574,6 +593,7 @@ pub fn track_inbetweens(
                     origin: JointOrigin::Tracked,
                     confidence: target.confidence,
                     reprojection_px: reprojection_px[i],
+                    target_px: Some([target.point_in_image.x, target.point_in_image.y]),
                 },
                 None => JointTrace::INTERPOLATED,
             });

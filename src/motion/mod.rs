@@ -5,9 +5,11 @@
 
 pub mod actors;
 pub mod cameras;
+pub mod evidence;
 pub mod floor_tracking;
 pub mod inbetween;
 pub mod incremental;
+pub mod network;
 pub mod shots;
 pub mod tracking;
 
@@ -19,6 +21,7 @@ use crate::project::{ClipInfo, Project};
 
 pub use actors::{ActorSolution, PoseSource};
 pub use cameras::{CameraSource, FrameCamera};
+pub use evidence::ExtraEvidence;
 pub use inbetween::{InbetweenSettings, JointOrigin, JointTrace, TrackCache, TrackingStats};
 pub use tracking::{GrayFrames, GrayImage};
 
@@ -84,8 +87,14 @@ impl Solution {
 
 /// Solves a validated project over its whole clip.
 pub fn solve_project(project: &Project, clip: &ClipInfo) -> Result<Solution, SolveError> {
+    let project = &*project.main_view_only();
     let cameras = cameras::solve_cameras(project, clip)?;
-    let (actors, failures) = actors::solve_actors(project, &cameras, clip.frame_count);
+    let (actors, failures) = actors::solve_actors(
+        project,
+        &cameras,
+        clip.frame_count,
+        ExtraEvidence::default(),
+    );
     let actor_failures = failures
         .into_iter()
         .map(|(actor, source)| SolveError::Fit { actor, source })
@@ -135,6 +144,7 @@ pub fn track_solution(
     cache: &mut TrackCache,
     progress: &mut dyn FnMut(u64, u64) -> bool,
 ) -> Result<TrackingStats, SolveError> {
+    let project = &*project.main_view_only();
     let mut stats = TrackingStats::default();
     cache.start();
     // A moving camera first: its in-between cameras from the floor corners tracked in the
@@ -197,5 +207,36 @@ pub fn track_solution(
         stats.untracked_spans.extend(actor_stats.untracked_spans);
     }
     cache.keep_only_used();
+    Ok(stats)
+}
+
+/// Runs the pose network on every actor of `solution` (see [`network`]: where, with the
+/// cache) and fits them again with what it found: its 2D joints and its prior on the bones'
+/// directions, on the key-frames and on the frames between. The cameras are kept. A
+/// solution whose actors the network cannot see is left as it was. `progress(done, total)`
+/// returns false to cancel ([`SolveError::Cancelled`]).
+pub fn refine_with_network(
+    project: &Project,
+    clip: &ClipInfo,
+    solution: &mut Solution,
+    frames: &mut dyn crate::image::RgbaFrames,
+    settings: &network::NetworkSettings,
+    cache: &mut crate::pose::cache::PoseCache,
+    progress: &mut dyn FnMut(u64, u64) -> bool,
+) -> Result<network::NetworkStats, SolveError> {
+    let project = &*project.main_view_only();
+    let (evidence, stats) =
+        network::run_network(project, solution, frames, settings, cache, progress)
+            .map_err(|_| SolveError::Cancelled)?;
+    let extra = ExtraEvidence {
+        network: Some(&evidence),
+    };
+    let (actors, failures) =
+        actors::solve_actors(project, &solution.cameras, clip.frame_count, extra);
+    solution.actors = actors;
+    solution.actor_failures = failures
+        .into_iter()
+        .map(|(actor, source)| SolveError::Fit { actor, source })
+        .collect();
     Ok(stats)
 }

@@ -232,14 +232,20 @@ impl PoseCache {
         self.frames.get(&frame)?.last()
     }
 
-    pub fn insert(&mut self, frame: u64, landmarks: PoseLandmarks) {
+    /// Keeps a result, as the file keeps it (rounded), and gives it back so: a solve that ran
+    /// the network and one that found its results here see the same numbers.
+    pub fn insert(&mut self, frame: u64, landmarks: PoseLandmarks) -> PoseLandmarks {
+        let kept = StoredLandmarks::from_landmarks(&landmarks)
+            .to_landmarks()
+            .unwrap_or(landmarks);
         let list = self.frames.entry(frame).or_default();
-        list.retain(|l| !rois_match(&l.roi, &landmarks.roi));
-        list.push(landmarks);
+        list.retain(|l| !rois_match(&l.roi, &kept.roi));
+        list.push(kept.clone());
         if list.len() > PER_FRAME {
             list.remove(0);
         }
         self.changed = true;
+        kept
     }
 
     /// How many frames have a result.

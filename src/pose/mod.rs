@@ -15,6 +15,7 @@
 
 pub mod cache;
 pub mod crop;
+pub mod import;
 pub mod landmarks;
 pub mod model;
 pub mod roi;

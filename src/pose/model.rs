@@ -48,6 +48,8 @@ type Plan = TypedRunnableModel;
 #[derive(Clone)]
 pub struct LandmarkModel {
     plan: Arc<Plan>,
+    /// Which model this is (the cache's key): its file's name and size.
+    name: String,
 }
 
 impl std::fmt::Debug for LandmarkModel {
@@ -59,7 +61,16 @@ impl std::fmt::Debug for LandmarkModel {
 impl LandmarkModel {
     /// The model compiled into the program.
     pub fn bundled() -> Result<LandmarkModel, PoseError> {
-        Self::from_bytes(BUNDLED_MODEL, "the bundled model")
+        Self::from_bytes(
+            BUNDLED_MODEL,
+            "the bundled model",
+            format!("pose_landmark_full_fp32.tflite {}", BUNDLED_MODEL.len()),
+        )
+    }
+
+    /// Which model this is: its file's name and size in bytes.
+    pub fn name(&self) -> &str {
+        &self.name
     }
 
     /// A model file (the same model converted again, or a newer conversion of it).
@@ -68,10 +79,15 @@ impl LandmarkModel {
             what: path.display().to_string(),
             reason: e.to_string(),
         })?;
-        Self::from_bytes(&bytes, &path.display().to_string())
+        let name = format!(
+            "{} {}",
+            path.file_name().unwrap_or_default().to_string_lossy(),
+            bytes.len()
+        );
+        Self::from_bytes(&bytes, &path.display().to_string(), name)
     }
 
-    fn from_bytes(bytes: &[u8], what: &str) -> Result<LandmarkModel, PoseError> {
+    fn from_bytes(bytes: &[u8], what: &str, name: String) -> Result<LandmarkModel, PoseError> {
         let refuse = |reason: String| PoseError::Model {
             what: what.to_owned(),
             reason,
@@ -102,7 +118,7 @@ impl LandmarkModel {
             .into_optimized()
             .and_then(|m| m.into_runnable())
             .map_err(|e| refuse(format!("tract cannot run it: {e}")))?;
-        Ok(LandmarkModel { plan })
+        Ok(LandmarkModel { plan, name })
     }
 
     /// A runner for one thread.

@@ -72,19 +72,21 @@ pub enum ProjectError {
     },
 
     /// A field has a wrong type or a value that makes no sense.
-    #[error("{}", describe_invalid(.file, *.keyframe, .field, .message, *.position))]
+    #[error("{}", describe_invalid(.file, *.keyframe, .view.as_deref(), .field, .message, *.position))]
     Invalid {
         /// The project file.
         file: PathBuf,
         /// The frame number of the key-frame at fault, if the fault is in one.
         keyframe: Option<u64>,
+        /// The view of that key-frame, when it is not the first.
+        view: Option<Box<str>>,
         /// The field at fault: relative to the key-frame when `keyframe` is set, else from
         /// the top of the file. Empty for the file as a whole.
         field: String,
         /// What is wrong.
         message: String,
         /// (line, column) of the fault in the file, when the JSON reader knows it.
-        position: Option<(usize, usize)>,
+        position: Option<(u32, u32)>,
     },
 
     /// A clip dimension is unknown: the project does not give it and it cannot be read from
@@ -160,9 +162,32 @@ impl ProjectError {
         ProjectError::Invalid {
             file: file.to_path_buf(),
             keyframe,
+            view: None,
             field: field.into(),
             message: message.into(),
             position: None,
+        }
+    }
+
+    /// The same error, in a key-frame of view `view` (not the first).
+    pub(super) fn in_view(self, view: &str) -> ProjectError {
+        match self {
+            ProjectError::Invalid {
+                file,
+                keyframe: Some(frame),
+                field,
+                message,
+                position,
+                ..
+            } => ProjectError::Invalid {
+                file,
+                keyframe: Some(frame),
+                view: Some(view.into()),
+                field,
+                message,
+                position,
+            },
+            other => other,
         }
     }
 }
@@ -175,13 +200,17 @@ fn shown(file: &Path) -> String {
 fn describe_invalid(
     file: &Path,
     keyframe: Option<u64>,
+    view: Option<&str>,
     field: &str,
     message: &str,
-    position: Option<(usize, usize)>,
+    position: Option<(u32, u32)>,
 ) -> String {
     let mut line = shown(file);
     if let Some(frame) = keyframe {
         let _ = write!(line, ": key-frame {frame}");
+        if let Some(view) = view {
+            let _ = write!(line, " of view {}", one_line(&format!("{view:?}")));
+        }
     }
     if !field.is_empty() {
         line.push_str(": ");

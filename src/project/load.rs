@@ -234,9 +234,10 @@ fn out_of_range_number(
     Some(ProjectError::Invalid {
         file: source.to_path_buf(),
         keyframe,
+        view: None,
         field,
         message: "a number is too large (beyond about 1.8e308): numbers must be finite".to_owned(),
-        position: Some((error.line(), error.column())),
+        position: Some((line_number(error.line()), line_number(error.column()))),
     })
 }
 
@@ -283,10 +284,17 @@ fn field_type_error(
     ProjectError::Invalid {
         file: source.to_path_buf(),
         keyframe,
+        view: None,
         field,
         message,
-        position: Some((error.line(), error.column())),
+        position: Some((line_number(error.line()), line_number(error.column()))),
     }
+}
+
+/// A line or column number as the error keeps it (saturating: a file of 4 billion lines is
+/// not a project).
+fn line_number(n: usize) -> u32 {
+    u32::try_from(n).unwrap_or(u32::MAX)
 }
 
 #[cfg(test)]

@@ -112,10 +112,11 @@ pub fn assert_error(error: &ProjectError, keyframe: Option<u64>, field: &str, wo
     assert_eq!(error.keyframe(), keyframe, "key-frame of: {message}");
     assert_eq!(error.field(), Some(field), "field of: {message}");
     if let Some(frame) = keyframe {
-        assert!(
-            message.contains(&format!("key-frame {frame}: {field}: ")),
-            "key-frame and field not named in: {message}"
-        );
+        // (A key-frame of another view than the first says which: "key-frame 4 of view …".)
+        let named = message.contains(&format!("key-frame {frame}: {field}: "))
+            || (message.contains(&format!("key-frame {frame} of view "))
+                && message.contains(&format!(": {field}: ")));
+        assert!(named, "key-frame and field not named in: {message}");
     } else if !field.is_empty() {
         assert!(
             message.contains(&format!(": {field}: ")),

@@ -54,12 +54,83 @@ pub struct Project {
     /// The people being reconstructed.
     #[serde(default)]
     pub actors: Vec<Actor>,
-    /// The annotated frames, in file order (any order, at most one entry per frame).
+    /// The annotated frames, in file order (any order, at most one entry per frame of a
+    /// view).
     #[serde(default)]
     pub keyframes: Vec<Keyframe>,
+    /// Optional (spec "several views"): the other cameras of the same motion; the
+    /// top-level `video` and `camera` are the first view, `"main"`.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub views: Vec<View>,
+    /// Optional (spec "2D detections"): joints found by a program rather than clicked.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub detections: Vec<Detections>,
     /// Fields this version does not know.
     #[serde(flatten)]
     pub extra: ExtraFields,
+}
+
+/// The id of the first view (the top-level `video` and `camera`).
+pub const MAIN_VIEW: &str = "main";
+
+/// Another camera of the same motion (`views[]`).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct View {
+    /// Unique, not [`MAIN_VIEW`].
+    pub id: String,
+    /// As the top-level `video`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub video: Option<VideoInfo>,
+    /// As the top-level `camera`.
+    #[serde(default)]
+    pub camera: CameraSettings,
+    /// When this view's frame `f` was taken on the first view's clock:
+    /// `t = f / fps_view + time_offset_s`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub time_offset_s: Option<f64>,
+    /// Fields this version does not know.
+    #[serde(flatten)]
+    pub extra: ExtraFields,
+}
+
+/// 2D joints of one actor found by a program (`detections[]`): they weigh less than clicks
+/// and never override a click on the same frame.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Detections {
+    /// An id of `actors`.
+    pub actor: String,
+    /// The view (absent: the first).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub view: Option<String>,
+    /// Which program made them (free text).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub source: Option<String>,
+    /// By frame number (a JSON key, so text), by joint name: `[x, y, confidence]`.
+    #[serde(default, deserialize_with = "deserialize_unique_keys")]
+    pub frames: BTreeMap<String, BTreeMap<String, [f64; 3]>>,
+    /// Fields this version does not know.
+    #[serde(flatten)]
+    pub extra: ExtraFields,
+}
+
+impl Detections {
+    /// The view's id ([`MAIN_VIEW`] when absent).
+    pub fn view_id(&self) -> &str {
+        self.view.as_deref().unwrap_or(MAIN_VIEW)
+    }
+
+    /// The detected joints of each frame, frame numbers parsed (validation has refused
+    /// keys that are not frame numbers and names that are not joints).
+    pub fn frames(&self) -> impl Iterator<Item = (u64, Vec<(Joint, [f64; 3])>)> + '_ {
+        self.frames.iter().filter_map(|(key, joints)| {
+            let frame = key.parse().ok()?;
+            let joints = joints
+                .iter()
+                .filter_map(|(name, v)| Some((Joint::from_name(name)?, *v)))
+                .collect();
+            Some((frame, joints))
+        })
+    }
 }
 
 /// The `video` section: the video file and/or the clip's dimensions.
@@ -167,6 +238,10 @@ pub struct Actor {
     /// The skeleton; `None` means [`DEFAULT_SKELETON`], the only one of version 1.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub skeleton: Option<String>,
+    /// Optional (an addition to version 1): bone lengths the user measured, in metres, by
+    /// bone name (`left_thigh`, `trunk`…; see [`crate::body::Bone::name`]).
+    #[serde(default, skip_serializing_if = "BTreeMap::is_empty")]
+    pub bone_lengths_m: BTreeMap<String, f64>,
     /// Fields this version does not know.
     #[serde(flatten)]
     pub extra: ExtraFields,
@@ -191,6 +266,10 @@ pub struct Keyframe {
         deserialize_with = "deserialize_unique_keys"
     )]
     pub actors: BTreeMap<String, ActorMarks>,
+    /// Optional (spec "several views"): the view the frame, floor and joints belong to;
+    /// absent or [`MAIN_VIEW`]: the first.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub view: Option<String>,
     /// Fields this version does not know.
     #[serde(flatten)]
     pub extra: ExtraFields,
@@ -282,15 +361,31 @@ impl Project {
             references: Vec::new(),
             actors: Vec::new(),
             keyframes: Vec::new(),
+            views: Vec::new(),
+            detections: Vec::new(),
             extra: ExtraFields::new(),
         }
     }
 
-    /// The key-frame of that frame, if the user annotated it.
+    /// The first view's key-frame of that frame, if the user annotated it.
     pub fn keyframe(&self, frame: u64) -> Option<&Keyframe> {
         self.keyframes
             .iter()
-            .find(|keyframe| keyframe.frame == frame)
+            .find(|keyframe| keyframe.frame == frame && keyframe.is_main_view())
+    }
+
+    /// The project as a reader of one view sees it: the first view's key-frames and
+    /// detections only (the other views are kept for the round trip, and left out here).
+    pub fn main_view_only(&self) -> std::borrow::Cow<'_, Project> {
+        let other_views = self.keyframes.iter().any(|k| !k.is_main_view())
+            || self.detections.iter().any(|d| d.view_id() != MAIN_VIEW);
+        if !other_views {
+            return std::borrow::Cow::Borrowed(self);
+        }
+        let mut main = self.clone();
+        main.keyframes.retain(Keyframe::is_main_view);
+        main.detections.retain(|d| d.view_id() == MAIN_VIEW);
+        std::borrow::Cow::Owned(main)
     }
 
     /// The reference rectangle with that id.
@@ -407,12 +502,23 @@ impl Actor {
 }
 
 impl Keyframe {
+    /// The view's id ([`MAIN_VIEW`] when absent).
+    pub fn view_id(&self) -> &str {
+        self.view.as_deref().unwrap_or(MAIN_VIEW)
+    }
+
+    /// Whether the key-frame belongs to the first view.
+    pub fn is_main_view(&self) -> bool {
+        self.view_id() == MAIN_VIEW
+    }
+
     /// An empty key-frame of that frame.
     pub fn new(frame: u64) -> Keyframe {
         Keyframe {
             frame,
             floor: Vec::new(),
             actors: BTreeMap::new(),
+            view: None,
             extra: ExtraFields::new(),
         }
     }
@@ -603,6 +709,7 @@ mod tests {
             color: None,
             height_m: Some(1.7),
             skeleton: None,
+            bone_lengths_m: BTreeMap::new(),
             extra: ExtraFields::new(),
         });
         let mut keyframe = Keyframe::new(12);

@@ -13,12 +13,12 @@
 use std::collections::{BTreeMap, BTreeSet};
 use std::path::Path;
 
-use crate::body::Joint;
+use crate::body::{Bone, Joint};
 
 use super::error::ProjectError;
 use super::json_path::with_key;
 use super::types::{
-    ActorMarks, CameraSettings, DEFAULT_SKELETON, FORMAT_VERSION, FloorMark, Keyframe,
+    ActorMarks, CameraSettings, DEFAULT_SKELETON, FORMAT_VERSION, FloorMark, Keyframe, MAIN_VIEW,
     PROJECT_FORMAT, Project, VideoInfo, video_fields_missing,
 };
 
@@ -31,6 +31,10 @@ pub const MAX_FPS: f64 = 10_000.0;
 pub const MAX_FOCAL_PX: f64 = 1.0e6;
 /// Largest reference rectangle side, and farthest reference origin, in metres.
 pub const MAX_FLOOR_EXTENT_M: f64 = 10_000.0;
+/// Plausible measured bone lengths, in metres.
+pub const BONE_LENGTH_RANGE_M: (f64, f64) = (0.01, 1.5);
+/// Largest time offset of a view, in seconds (a day).
+pub const MAX_TIME_OFFSET_S: f64 = 86_400.0;
 /// Plausible human statures, in metres.
 pub const HUMAN_HEIGHT_RANGE_M: (f64, f64) = (0.3, 3.0);
 /// How far outside the image a clicked point may lie, in image sizes (floor corners are often
@@ -57,6 +61,7 @@ pub fn check_keyframes_in_clip(
     project
         .keyframes
         .iter()
+        .filter(|keyframe| keyframe.is_main_view())
         .try_for_each(|keyframe| check_frame_in_clip(file, keyframe.frame, frame_count))
 }
 
@@ -81,26 +86,63 @@ pub fn validate_project(project: &Project, file: &Path) -> Result<(), ProjectErr
         image: ImageBounds::of(project.video.as_ref()),
     };
     checker.header(project)?;
-    checker.video(project.video.as_ref())?;
-    checker.camera(&project.camera)?;
+    checker.video("", project.video.as_ref())?;
+    checker.camera("", &project.camera)?;
+    let views = checker.views(project)?;
     let reference_ids = checker.references(project)?;
     let actor_ids = checker.actors(project)?;
-    let mut first_index_of_frame: BTreeMap<u64, usize> = BTreeMap::new();
+    let mut first_index_of_frame: BTreeMap<(&str, u64), usize> = BTreeMap::new();
     for (index, keyframe) in project.keyframes.iter().enumerate() {
-        if let Some(first) = first_index_of_frame.insert(keyframe.frame, index) {
+        let view = keyframe.view_id();
+        let Some(clip) = views.get(view) else {
+            return Err(checker.in_keyframe(
+                keyframe.frame,
+                "view",
+                format!(
+                    "{view:?} is not a view of the project ({})",
+                    list(&views.keys().copied().collect())
+                ),
+            ));
+        };
+        if let Some(first) = first_index_of_frame.insert((view, keyframe.frame), index) {
+            let of_view = if view == MAIN_VIEW {
+                String::new()
+            } else {
+                format!(" of view {view:?}")
+            };
             return Err(checker.in_keyframe(
                 keyframe.frame,
                 "frame",
                 format!(
-                    "keyframes[{first}] and keyframes[{index}] are both frame {}: a frame has at \
-                     most one key-frame",
+                    "keyframes[{first}] and keyframes[{index}] are both frame {}{of_view}: a \
+                     frame has at most one key-frame",
                     keyframe.frame
                 ),
             ));
         }
-        checker.keyframe(keyframe, project, &reference_ids, &actor_ids)?;
+        let view_checker = Checker {
+            file,
+            image: clip.image,
+        };
+        view_checker
+            .keyframe(keyframe, clip.frame_count, &reference_ids, &actor_ids)
+            .map_err(|e| {
+                if view == MAIN_VIEW {
+                    e
+                } else {
+                    e.in_view(view)
+                }
+            })?;
     }
+    checker.detections(project, &views, &actor_ids)?;
     Ok(())
+}
+
+/// What the checks of a view's key-frames and detections need.
+#[derive(Debug, Clone, Copy)]
+struct ViewClip {
+    image: ImageBounds,
+    frame_count: Option<u64>,
 }
 
 /// The image size the pixel checks use.
@@ -191,10 +233,10 @@ impl Checker<'_> {
         Ok(())
     }
 
-    fn video(&self, video: Option<&VideoInfo>) -> Result<(), ProjectError> {
+    fn video(&self, prefix: &str, video: Option<&VideoInfo>) -> Result<(), ProjectError> {
         let Some(video) = video else {
             return Err(self.at(
-                "video",
+                format!("{prefix}video"),
                 "missing: a project without a video file must give video.width, video.height, \
                  video.fps and video.frame_count",
             ));
@@ -202,7 +244,7 @@ impl Checker<'_> {
         match &video.path {
             Some(path) if path.trim().is_empty() => {
                 return Err(self.at(
-                    "video.path",
+                    format!("{prefix}video.path"),
                     "empty: name the video file, or leave the field out (or null) for a \
                      project without video",
                 ));
@@ -211,7 +253,7 @@ impl Checker<'_> {
             None => {
                 if let Some(missing) = video_fields_missing(video).first() {
                     return Err(self.at(
-                        *missing,
+                        format!("{prefix}{missing}"),
                         "missing: a project without a video file (no video.path) must give \
                          video.width, video.height, video.fps and video.frame_count",
                     ));
@@ -219,6 +261,7 @@ impl Checker<'_> {
             }
         }
         for (field, side) in [("video.width", video.width), ("video.height", video.height)] {
+            let field = format!("{prefix}{field}");
             if let Some(side) = side
                 && (side == 0 || side > MAX_IMAGE_SIDE_PX)
             {
@@ -232,7 +275,7 @@ impl Checker<'_> {
             && !(fps.is_finite() && fps > 0.0 && fps <= MAX_FPS)
         {
             return Err(self.at(
-                "video.fps",
+                format!("{prefix}video.fps"),
                 format!(
                     "{fps:?} is not a frame rate (more than 0 and at most {MAX_FPS:?} \
                          frames per second)"
@@ -240,13 +283,16 @@ impl Checker<'_> {
             ));
         }
         if video.frame_count == Some(0) {
-            return Err(self.at("video.frame_count", "0: a clip has at least one frame"));
+            return Err(self.at(
+                format!("{prefix}video.frame_count"),
+                "0: a clip has at least one frame",
+            ));
         }
         if let Some(aspect) = video.pixel_aspect
             && !(aspect.is_finite() && (0.25..=4.0).contains(&aspect))
         {
             return Err(self.at(
-                "video.pixel_aspect",
+                format!("{prefix}video.pixel_aspect"),
                 format!(
                     "{aspect:?} is not a pixel aspect (width / height of a pixel, 0.25 to 4: \
                      16/15 ≈ 1.067 for 4:3 PAL, 64/45 ≈ 1.422 for 16:9 PAL, 1 for square)"
@@ -255,7 +301,7 @@ impl Checker<'_> {
         }
         let mut previous = 0;
         for (index, &cut) in video.shot_cuts.iter().enumerate() {
-            let field = format!("video.shot_cuts[{index}]");
+            let field = format!("{prefix}video.shot_cuts[{index}]");
             if cut == 0 {
                 return Err(self.at(
                     field,
@@ -284,12 +330,12 @@ impl Checker<'_> {
         Ok(())
     }
 
-    fn camera(&self, camera: &CameraSettings) -> Result<(), ProjectError> {
+    fn camera(&self, prefix: &str, camera: &CameraSettings) -> Result<(), ProjectError> {
         if let Some(focal) = camera.focal_px
             && !(focal.is_finite() && focal > 0.0 && focal <= MAX_FOCAL_PX)
         {
             return Err(self.at(
-                "camera.focal_px",
+                format!("{prefix}camera.focal_px"),
                 format!(
                     "{focal:?} is not a focal length (more than 0 and at most {MAX_FOCAL_PX:e} \
                          pixels); write null to estimate it"
@@ -308,7 +354,7 @@ impl Checker<'_> {
                     "any image".to_owned()
                 };
                 return Err(self.at(
-                    "camera.principal_point",
+                    format!("{prefix}camera.principal_point"),
                     format!(
                         "{} lies outside {image}; write null for the image centre",
                         show_point(point)
@@ -402,6 +448,26 @@ impl Checker<'_> {
                     ));
                 }
             }
+            for (name, length) in &actor.bone_lengths_m {
+                let bone_field = with_key(&format!("{field}.bone_lengths_m"), name);
+                if Bone::from_name(name).is_none() {
+                    let known: Vec<&str> = Bone::ALL.iter().map(|b| b.name()).collect();
+                    return Err(self.at(
+                        bone_field,
+                        format!(
+                            "{name:?} is not a bone of the default skeleton, whose bones are {}",
+                            known.join(", ")
+                        ),
+                    ));
+                }
+                let (shortest, longest) = BONE_LENGTH_RANGE_M;
+                if !(length.is_finite() && (shortest..=longest).contains(length)) {
+                    return Err(self.at(
+                        bone_field,
+                        format!("{length:?} m is not a bone length ({shortest} to {longest} m)"),
+                    ));
+                }
+            }
             if let Some(skeleton) = &actor.skeleton
                 && skeleton != DEFAULT_SKELETON
             {
@@ -415,6 +481,126 @@ impl Checker<'_> {
             }
         }
         Ok(ids)
+    }
+
+    /// Checks `views[]`; returns every view's clip by id, the first view's (`"main"`) too.
+    fn views<'p>(&self, project: &'p Project) -> Result<BTreeMap<&'p str, ViewClip>, ProjectError> {
+        let mut clips = BTreeMap::new();
+        clips.insert(
+            MAIN_VIEW,
+            ViewClip {
+                image: self.image,
+                frame_count: project.video.as_ref().and_then(|v| v.frame_count),
+            },
+        );
+        let mut ids = BTreeSet::new();
+        for (index, view) in project.views.iter().enumerate() {
+            let field = format!("views[{index}]");
+            if view.id == MAIN_VIEW {
+                return Err(self.at(
+                    format!("{field}.id"),
+                    format!("{MAIN_VIEW:?} is the name of the first view (the top-level video)"),
+                ));
+            }
+            self.id(&field, &view.id, &mut ids, "view")?;
+            let image = ImageBounds::of(view.video.as_ref());
+            let view_checker = Checker {
+                file: self.file,
+                image,
+            };
+            view_checker.video(&format!("{field}."), view.video.as_ref())?;
+            view_checker.camera(&format!("{field}."), &view.camera)?;
+            if let Some(offset) = view.time_offset_s
+                && !(offset.is_finite() && offset.abs() <= MAX_TIME_OFFSET_S)
+            {
+                return Err(self.at(
+                    format!("{field}.time_offset_s"),
+                    format!(
+                        "{offset:?} is not a time offset (finite, within {MAX_TIME_OFFSET_S} s)"
+                    ),
+                ));
+            }
+            clips.insert(
+                view.id.as_str(),
+                ViewClip {
+                    image,
+                    frame_count: view.video.as_ref().and_then(|v| v.frame_count),
+                },
+            );
+        }
+        Ok(clips)
+    }
+
+    /// Checks `detections[]`: an actor and a view the project lists, frame numbers in the
+    /// clip, joints of the skeleton, plausible pixels and confidences in 0…1.
+    fn detections(
+        &self,
+        project: &Project,
+        views: &BTreeMap<&str, ViewClip>,
+        actor_ids: &BTreeSet<&str>,
+    ) -> Result<(), ProjectError> {
+        for (index, detections) in project.detections.iter().enumerate() {
+            let field = format!("detections[{index}]");
+            if !actor_ids.contains(detections.actor.as_str()) {
+                return Err(self.at(
+                    format!("{field}.actor"),
+                    format!(
+                        "{:?} is not listed in the project's actors ({})",
+                        detections.actor,
+                        list(actor_ids)
+                    ),
+                ));
+            }
+            let view = detections.view_id();
+            let Some(clip) = views.get(view) else {
+                return Err(self.at(
+                    format!("{field}.view"),
+                    format!(
+                        "{view:?} is not a view of the project ({})",
+                        list(&views.keys().copied().collect())
+                    ),
+                ));
+            };
+            for (key, joints) in &detections.frames {
+                let frame_field = with_key(&format!("{field}.frames"), key);
+                let Ok(frame) = key.parse::<u64>() else {
+                    return Err(self.at(
+                        frame_field,
+                        format!("{key:?} is not a frame number (0, 1, 2…)"),
+                    ));
+                };
+                if let Some(count) = clip.frame_count
+                    && frame >= count
+                {
+                    return Err(self.at(
+                        frame_field,
+                        format!(
+                            "frame {frame} is past the end of the clip ({count} frames: 0 to {})",
+                            count.saturating_sub(1)
+                        ),
+                    ));
+                }
+                for (name, [x, y, confidence]) in joints {
+                    let joint_field = with_key(&frame_field, name);
+                    if Joint::from_name(name).is_none() {
+                        return Err(self.at(
+                            joint_field,
+                            format!("{name:?} is not a joint of the default skeleton"),
+                        ));
+                    }
+                    if let Some(problem) = clip.image.implausible([*x, *y]) {
+                        return Err(self.at(joint_field, problem));
+                    }
+                    if !(confidence.is_finite() && (0.0..=1.0).contains(confidence)) {
+                        return Err(self.at(
+                            joint_field,
+                            format!("confidence {confidence:?} is not in 0…1"),
+                        ));
+                    }
+                }
+            }
+        }
+        Ok(())
     }
 
     /// Checks that an id is not empty and not taken, and records it.
@@ -443,12 +629,11 @@ impl Checker<'_> {
     fn keyframe(
         &self,
         keyframe: &Keyframe,
-        project: &Project,
+        frame_count: Option<u64>,
         reference_ids: &BTreeSet<&str>,
         actor_ids: &BTreeSet<&str>,
     ) -> Result<(), ProjectError> {
         let frame = keyframe.frame;
-        let frame_count = project.video.as_ref().and_then(|video| video.frame_count);
         if let Some(frame_count) = frame_count {
             check_frame_in_clip(self.file, frame, frame_count)?;
         }
@@ -1100,6 +1285,130 @@ mod tests {
             Some(60),
             "frame",
             &["keyframes[0] and keyframes[2]", "at most one"],
+        );
+    }
+
+    /// A second view, a key-frame of it, detections and measured bone lengths: valid, and
+    /// kept through a load (the spec's optional sections).
+    fn with_view_and_detections() -> Value {
+        let mut document = spec_example();
+        document["views"] = json!([{
+            "id": "side",
+            "video": {"width": 1080, "height": 1920, "fps": 50.0, "frame_count": 100},
+            "camera": {"motion": "static"},
+            "time_offset_s": 0.25
+        }]);
+        if let Some(keyframes) = document["keyframes"].as_array_mut() {
+            keyframes.push(json!({"frame": 0, "view": "side",
+                "actors": {"p1": {"joints": {"head": {"px": [500.0, 300.0]}}}}}));
+        }
+        document["detections"] = json!([{"actor": "p1", "view": "side", "source": "openpose",
+            "frames": {"3": {"left_knee": [512.0, 1210.5, 0.91]}}}]);
+        document["actors"][0]["bone_lengths_m"] = json!({"left_thigh": 0.42});
+        document
+    }
+
+    #[test]
+    fn views_detections_and_bone_lengths_are_read_and_checked() {
+        let project =
+            parse(&with_view_and_detections().to_string()).unwrap_or_else(|e| panic!("{e}"));
+        assert_eq!(project.views[0].id, "side");
+        assert_eq!(project.keyframes[1].view_id(), "side");
+        assert_eq!(project.detections[0].frames().count(), 1);
+        assert_eq!(project.actors[0].bone_lengths_m["left_thigh"], 0.42);
+        // A key-frame of an unknown view, or two of one view's frame.
+        let error = error_after(with_view_and_detections(), |d| {
+            d["keyframes"][1]["view"] = json!("top")
+        });
+        assert_error(&error, Some(0), "view", &["\"top\"", "\"main\", \"side\""]);
+        let error = error_after(with_view_and_detections(), |d| {
+            d["keyframes"][1]["view"] = json!("main");
+        });
+        assert_error(&error, Some(0), "frame", &["keyframes[0] and keyframes[1]"]);
+        let error = error_after(with_view_and_detections(), |d| {
+            d["views"][0]["id"] = json!("main")
+        });
+        assert_error(&error, None, "views[0].id", &["first view"]);
+        let error = error_after(with_view_and_detections(), |d| {
+            d["views"][0]["video"]["fps"] = json!(-1.0);
+        });
+        assert_error(&error, None, "views[0].video.fps", &["not a frame rate"]);
+        let error = error_after(with_view_and_detections(), |d| {
+            d["views"][0]["time_offset_s"] = json!(1e9);
+        });
+        assert_error(
+            &error,
+            None,
+            "views[0].time_offset_s",
+            &["not a time offset"],
+        );
+        // The view's own size bounds its key-frames' pixels.
+        let error = error_after(with_view_and_detections(), |d| {
+            d["keyframes"][1]["actors"]["p1"]["joints"]["head"]["px"] = json!([500.0, 50000.0]);
+        });
+        assert_error(
+            &error,
+            Some(0),
+            "actors.p1.joints.head.px",
+            &["1080 x 1920", "key-frame 0 of view \"side\""],
+        );
+        // Detections: actor, view, frame, joint, confidence.
+        for (change, field, words) in [
+            (
+                json!({"actor": "p9"}),
+                "detections[0].actor",
+                &["\"p9\""][..],
+            ),
+            (
+                json!({"view": "top"}),
+                "detections[0].view",
+                &["\"top\""][..],
+            ),
+            (
+                json!({"frames": {"x": {}}}),
+                "detections[0].frames.x",
+                &["not a frame number"][..],
+            ),
+            (
+                json!({"frames": {"100": {}}}),
+                "detections[0].frames.100",
+                &["past the end"][..],
+            ),
+            (
+                json!({"frames": {"3": {"elbow": [1.0, 2.0, 0.5]}}}),
+                "detections[0].frames.3.elbow",
+                &["not a joint"][..],
+            ),
+            (
+                json!({"frames": {"3": {"head": [1.0, 2.0, 1.5]}}}),
+                "detections[0].frames.3.head",
+                &["not in 0…1"][..],
+            ),
+        ] {
+            let error = error_after(with_view_and_detections(), |d| {
+                for (key, value) in change.as_object().into_iter().flatten() {
+                    d["detections"][0][key] = value.clone();
+                }
+            });
+            assert_error(&error, None, field, words);
+        }
+        let error = error_after(with_view_and_detections(), |d| {
+            d["actors"][0]["bone_lengths_m"] = json!({"left_tibia": 0.4});
+        });
+        assert_error(
+            &error,
+            None,
+            "actors[0].bone_lengths_m.left_tibia",
+            &["not a bone", "left_shank"],
+        );
+        let error = error_after(with_view_and_detections(), |d| {
+            d["actors"][0]["bone_lengths_m"] = json!({"left_shank": 4.0});
+        });
+        assert_error(
+            &error,
+            None,
+            "actors[0].bone_lengths_m.left_shank",
+            &["not a bone length"],
         );
     }
 

@@ -20,7 +20,7 @@ use std::sync::Arc;
 
 use thiserror::Error;
 
-use crate::image::{GrayFrames, GrayImage};
+use crate::image::{GrayFrames, GrayImage, RgbaFrames};
 
 pub use crate::image::RgbaFrame;
 pub use cache::FrameCache;
@@ -184,6 +184,12 @@ impl FrameSource {
 impl GrayFrames for FrameSource {
     fn gray_frame(&mut self, index: u64) -> Result<GrayImage, String> {
         FrameSource::gray_frame(self, index).map_err(|e| e.to_string())
+    }
+}
+
+impl RgbaFrames for FrameSource {
+    fn rgba_frame(&mut self, index: u64) -> Result<Arc<RgbaFrame>, String> {
+        self.frame(index, &mut |_, _| {}).map_err(|e| e.to_string())
     }
 }
 

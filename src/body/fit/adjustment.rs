@@ -8,7 +8,10 @@ use super::parameters::{
     GLOBAL_PARAMETERS, LN_STATURE, POSE_PARAMETERS, global_parameters, lengths_from_parameters,
     pose_from_parameters, pose_to_parameters,
 };
-use super::priors::{LENGTH_PRIOR_RESIDUALS, Term, add_pose_only_blocks, length_prior_residuals};
+use super::priors::{
+    LENGTH_PRIOR_RESIDUALS, Term, add_direction_prior_blocks, add_pose_only_blocks,
+    length_prior_residuals,
+};
 use super::residuals::{Globals, observation_block, observation_residual_count};
 use super::{FitSettings, KeyframeObservations};
 use crate::body::{BoneLengths, Joint, Pose};
@@ -42,6 +45,9 @@ fn add_keyframe_blocks<'a>(
     );
     let mut terms = vec![Term::Observation];
     terms.extend(add_pose_only_blocks(problem, offset));
+    if let Some(prior) = &observations.prior {
+        terms.extend(add_direction_prior_blocks(problem, offset, prior));
+    }
     terms
 }
 
@@ -139,18 +145,18 @@ pub fn total_cost(
 
 /// The bundle adjustment's cost split by kind: reprojection, depth hints, below the floor,
 /// ankle contact, joint limits, spine, clavicles, the direction gauge, the length priors,
-/// the ankles' prior.
+/// the ankles' prior, the network's directions.
 pub fn cost_breakdown(
     observations: &[KeyframeObservations],
     settings: &FitSettings,
     lengths: &BoneLengths,
     stature: f64,
     poses: &[Pose],
-) -> [f64; 10] {
+) -> [f64; 11] {
     let mut ordered: Vec<&KeyframeObservations> = observations.iter().collect();
     ordered.sort_by_key(|o| o.frame);
     let global = global_parameters(lengths, stature);
-    let mut out = [0.0; 10];
+    let mut out = [0.0; 11];
     let mut priors = [0.0; LENGTH_PRIOR_RESIDUALS];
     length_prior_residuals(&global, settings, &mut priors);
     out[8] = priors.iter().map(|r| r * r).sum();
@@ -173,6 +179,7 @@ pub fn cost_breakdown(
                 Term::Clavicle => out[6] += sq(&r),
                 Term::Gauge => out[7] += sq(&r),
                 Term::Ankle => out[9] += sq(&r),
+                Term::Network => out[10] += sq(&r),
             }
         }
     }

@@ -33,7 +33,7 @@ mod placement;
 mod priors;
 mod residuals;
 
-use nalgebra::Point2;
+use nalgebra::{Point2, Vector3};
 use thiserror::Error;
 
 use super::joint::Joint;
@@ -70,6 +70,45 @@ pub struct KeyframeObservations {
     pub camera: PinholeCamera,
     /// Indexed by [`Joint::index`]; `None` where not marked.
     pub joints: [Option<JointObservation>; Joint::COUNT],
+    /// What a pose network says of the bones' directions in this frame, if it was asked.
+    pub prior: Option<DirectionPrior>,
+    /// Whether the user annotated the frame or only a program did.
+    pub evidence: Evidence,
+}
+
+impl KeyframeObservations {
+    /// A key-frame the user clicked, without a network's prior.
+    pub fn clicked(
+        frame: u64,
+        camera: PinholeCamera,
+        joints: [Option<JointObservation>; Joint::COUNT],
+    ) -> KeyframeObservations {
+        KeyframeObservations {
+            frame,
+            camera,
+            joints,
+            prior: None,
+            evidence: Evidence::Keyframe,
+        }
+    }
+}
+
+/// Who annotated a fitted frame.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum Evidence {
+    /// A key-frame: the user's clicks (with detections for the joints not clicked).
+    Keyframe,
+    /// A frame between key-frames with 2D detections only (a pose network's or another
+    /// program's): it weighs less, and is an in-between in the outputs.
+    Detections,
+}
+
+/// A pose network's opinion of one frame's bones: each bone's direction in the world (unit,
+/// parent to child) and how far to trust it (0..1). A soft prior of the fit, below the clicks
+/// and hints, robust to the network's mirror mistakes.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct DirectionPrior {
+    pub bones: [Option<(Vector3<f64>, f64)>; Bone::COUNT],
 }
 
 /// Priors of the fit.
@@ -77,6 +116,8 @@ pub struct KeyframeObservations {
 pub struct FitSettings {
     /// The actor's known stature, if any.
     pub stature_m: Option<f64>,
+    /// Bone lengths the user measured, by [`Bone::index`].
+    pub known_lengths_m: [Option<f64>; Bone::COUNT],
     /// Iterations of each bundle adjustment.
     pub max_iterations: usize,
 }
@@ -85,6 +126,7 @@ impl Default for FitSettings {
     fn default() -> Self {
         Self {
             stature_m: None,
+            known_lengths_m: [None; Bone::COUNT],
             max_iterations: 30,
         }
     }
@@ -94,6 +136,7 @@ impl Default for FitSettings {
 #[derive(Debug, Clone, PartialEq)]
 pub struct KeyframeFit {
     pub frame: u64,
+    pub evidence: Evidence,
     pub pose: Pose,
     /// Bones whose mirror side was settled without a hint, both sides being plausible.
     pub guessed: Vec<Bone>,
@@ -173,7 +216,15 @@ pub fn fit_actor_with(
     let stature = settings.stature_m.unwrap_or(DEFAULT_STATURE_M);
     let mut global = match &experiment.start_lengths {
         Some((lengths, stature)) => global_parameters(lengths, *stature),
-        None => global_parameters(&BoneLengths::for_stature(stature), stature),
+        None => {
+            let mut lengths = BoneLengths::for_stature(stature);
+            for bone in Bone::ALL {
+                if let Some(known) = settings.known_lengths_m[bone.index()].filter(|l| *l > 0.0) {
+                    lengths.0[bone.index()] = known;
+                }
+            }
+            global_parameters(&lengths, stature)
+        }
     };
 
     let (mut fitted, guessed) = match &experiment.start_poses {
@@ -231,6 +282,7 @@ pub fn fit_actor_with(
             }
             Ok(KeyframeFit {
                 frame: observation.frame,
+                evidence: observation.evidence,
                 reprojection_px: reprojection_errors(&pose, &lengths, observation),
                 pose,
                 guessed,
@@ -259,6 +311,7 @@ pub fn refit_keyframe(
     let (pose, _) = refine_keyframe(observations, &global, &pose, 20);
     Some(KeyframeFit {
         frame: observations.frame,
+        evidence: observations.evidence,
         reprojection_px: reprojection_errors(&pose, &fit.lengths, observations),
         pose,
         guessed,

@@ -193,8 +193,19 @@ fn place_limbs(
                 let mut with_far = pose;
                 with_far.set_direction(bone, far);
                 let (limit_near, limit_far) = (limit_cost(&with_near), limit_cost(&with_far));
+                let network = observations
+                    .prior
+                    .as_ref()
+                    .and_then(|prior| prior.bones[bone.index()]);
                 if (limit_near - limit_far).abs() > 0.25 {
                     if limit_near < limit_far { near } else { far }
+                } else if let Some((towards, _)) = network {
+                    // The network's direction settles what the limits leave open.
+                    if near.dot(&towards) >= far.dot(&towards) {
+                        near
+                    } else {
+                        far
+                    }
                 } else {
                     guessed.push(bone);
                     match previous {

@@ -8,7 +8,7 @@ use nalgebra::{Rotation3, Vector3};
 use super::parameters::{
     CHEST_ROTATION, LN_STATURE, PELVIS_ROTATION, direction_offset, unit_direction,
 };
-use super::{DEFAULT_STATURE_M, FitSettings};
+use super::{DEFAULT_STATURE_M, DirectionPrior, FitSettings};
 use crate::body::Bone;
 use crate::body::limits::{
     Side, angle_deg, arm_limit_residuals, head_limit_residual, leg_limit_residuals,
@@ -27,6 +27,8 @@ pub(super) enum Term {
     Clavicle,
     Gauge,
     Ankle,
+    /// A pose network's bone directions ([`super::DirectionPrior`]).
+    Network,
 }
 
 /// Standard deviation of ln(bone length) around the default proportions of the stature.
@@ -52,9 +54,23 @@ pub(super) fn length_prior_residuals(global: &[f64], settings: &FitSettings, out
         Some(h) => (ln_stature - h.ln()) / 0.02,
         None => (ln_stature - DEFAULT_STATURE_M.ln()) / 0.12,
     };
+    k += 1;
+    // Lengths the user measured: σ 1 %.
+    for bone in Bone::ALL {
+        out[k] = match settings.known_lengths_m[bone.index()] {
+            Some(length) if length > 0.0 => {
+                (global[bone.index()] - length.ln()) / KNOWN_LENGTH_SIGMA
+            }
+            _ => 0.0,
+        };
+        k += 1;
+    }
 }
 
-pub(super) const LENGTH_PRIOR_RESIDUALS: usize = Bone::COUNT + 8 + 1;
+/// The uncertainty of a length the user measured, in ln(length).
+const KNOWN_LENGTH_SIGMA: f64 = 0.01;
+
+pub(super) const LENGTH_PRIOR_RESIDUALS: usize = Bone::COUNT + 8 + 1 + Bone::COUNT;
 
 const CLAVICLE_SIGMA_DEG: f64 = 20.0;
 const SPINE_SIGMA_DEG: f64 = 30.0;
@@ -179,4 +195,56 @@ pub(super) fn add_pose_only_blocks(
 /// The angle between a clavicle's direction in the chest frame and its rest direction.
 fn clavicle_angle_deg(chest: &Rotation3<f64>, clavicle: &Vector3<f64>, bone: Bone) -> f64 {
     angle_deg(&(chest.inverse() * clavicle), &bone.rest_direction())
+}
+
+/// The angle between a bone and the network's direction that costs one σ of the direction
+/// prior (at full confidence).
+pub(super) const DIRECTION_PRIOR_SIGMA_DEG: f64 = 20.0;
+
+/// The network's bone directions as one block per bone (reading that bone's direction
+/// only): the angle to the network's direction in σ, Cauchy-robust (its cost grows as
+/// ln(1 + x²)), so that where the clicks, the limits and the other bones disagree with a
+/// network's mistake (a limb mirrored in depth, a swapped side), the prior yields instead
+/// of pulling the pose apart. Weighted by the square root of the network's confidence.
+pub(super) fn add_direction_prior_blocks<'a>(
+    problem: &mut LeastSquaresProblem<'a>,
+    offset: usize,
+    prior: &'a DirectionPrior,
+) -> Vec<Term> {
+    let mut terms = Vec::new();
+    for bone in Bone::ALL {
+        let Some((target, confidence)) = prior.bones[bone.index()] else {
+            continue;
+        };
+        if confidence.is_nan() || confidence <= 0.0 || !target.iter().all(|v| v.is_finite()) {
+            continue;
+        }
+        let weight = confidence.sqrt() / DIRECTION_PRIOR_SIGMA_DEG.to_radians();
+        type Direction = fn(&[f64], Bone) -> Vector3<f64>;
+        let (first, direction): (usize, Direction) = match bone {
+            Bone::LeftPelvis | Bone::RightPelvis => (PELVIS_ROTATION.start, |p, bone| {
+                rotation_from_vector(&Vector3::new(p[0], p[1], p[2])) * bone.rest_direction()
+            }),
+            Bone::Trunk => (CHEST_ROTATION.start, |p, _| {
+                rotation_from_vector(&Vector3::new(p[0], p[1], p[2])) * Vector3::z()
+            }),
+            _ => (direction_offset(bone), |p, _| unit_direction(p)),
+        };
+        terms.push(Term::Network);
+        problem.add_block(
+            (offset + first..offset + first + 3).collect(),
+            1,
+            move |p, r| {
+                let d = direction(p, bone);
+                let angle = d.cross(&target).norm().atan2(d.dot(&target));
+                r[0] = cauchy(weight * angle);
+            },
+        );
+    }
+    terms
+}
+
+/// A residual whose square is Cauchy's loss ln(1 + x²), with the sign of x.
+fn cauchy(x: f64) -> f64 {
+    x.signum() * x.mul_add(x, 1.0).ln().sqrt()
 }

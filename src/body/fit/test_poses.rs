@@ -79,11 +79,7 @@ pub(super) fn observe(
             depth,
         })
     });
-    KeyframeObservations {
-        frame,
-        camera,
-        joints: marks,
-    }
+    KeyframeObservations::clicked(frame, camera, marks)
 }
 
 pub(super) fn mpjpe_mm(fit: &ActorFit, truth: &[Pose], lengths: &BoneLengths) -> f64 {

@@ -1,0 +1,289 @@
+//! What the fit is told of each actor, frame by frame: the user's clicks on the key-frames
+//! (their depth hints, occluded marks weighing less), and, where a pose network looked
+//! ([`super::network`]), its 2D joints and its prior on the bones' directions: on a key-frame
+//! for the joints the user did not click, and on the frames between as frames of their own
+//! that weigh less (`Evidence::Detections`). Each joint keeps where its 2D target came from,
+//! for the outputs' provenance.
+
+use nalgebra::Point2;
+
+use crate::body::Joint;
+use crate::body::fit::{DepthOrder, Evidence, JointObservation, KeyframeObservations};
+use crate::project::{DepthHint, Project};
+
+use super::FrameCamera;
+use super::inbetween::{JointOrigin, JointTrace};
+use super::network::{NetworkCalibration, NetworkEvidence, NetworkFrame};
+
+/// The click uncertainty of a joint the user marked as seen, in pixels, at least...
+pub const CLICK_SIGMA_PX: f64 = 2.0;
+/// ... and as a share of the clicked body's extent in the image: where a joint's centre is
+/// within a limb is uncertain by about 1 % of the body (on the lab clip OpenPose's points
+/// lie 8-26 px from the 4-camera triangulation's on a 1000 px body). Trusting them to 2 px
+/// there made the fit bend the body in depth to follow their noise where the network's
+/// frames pull it elsewhere: key-frame MPJPE 180 mm at 2 px, 143 / 125 / 118 mm at 0.5 /
+/// 0.75 / 1 % (the lab's four cameras with the network). At 1 % the fit without the network
+/// went to the other mirror side on one key-frame of the demo when its pixels were squeezed
+/// to 64:45 (the same problem up to rounding): 0.75 % keeps it where it was.
+pub const CLICK_SIGMA_SHARE: f64 = 0.0075;
+/// ... and of one marked occluded (placed by guessing).
+pub const OCCLUDED_SIGMA_PX: f64 = 8.0;
+/// The 2D uncertainty of a network's joint at full confidence, as a share of the side of
+/// the region it looked in (MediaPipe's joints scatter by 1.5-2 % of the body's height
+/// about OpenPose's on the lab clip, once their conventions are matched).
+pub const NETWORK_SIGMA_SHARE: f64 = 0.015;
+/// A network's joint less confident than this is left out.
+pub const NETWORK_MIN_CONFIDENCE: f64 = 0.2;
+
+/// One fitted frame's observations and where each joint's target came from.
+#[derive(Debug, Clone, PartialEq)]
+pub struct FrameEvidence {
+    pub observations: KeyframeObservations,
+    /// Per joint: its origin, confidence and target (the reprojection is the fit's).
+    pub traces: [JointTrace; Joint::COUNT],
+}
+
+/// What else than the clicks the fit may use.
+#[derive(Debug, Clone, Copy, Default)]
+pub struct ExtraEvidence<'a> {
+    pub network: Option<&'a NetworkEvidence>,
+}
+
+/// The frames of one actor the fit is told of, in the project's key-frame order, then the
+/// network's frames between them in frame order.
+pub fn actor_evidence(
+    project: &Project,
+    actor_id: &str,
+    cameras: &[FrameCamera],
+    extra: ExtraEvidence<'_>,
+) -> Vec<FrameEvidence> {
+    let network_frame = |frame: u64| -> Option<&NetworkFrame> {
+        extra
+            .network?
+            .actors
+            .get(actor_id)?
+            .get(&frame)
+            .filter(|f| f.is_usable())
+    };
+    let detected = imported_detections(project, actor_id);
+    let calibration = calibration_of(project, actor_id, &network_frame);
+    let network_frame = |frame: u64| network_frame(frame).map(|f| calibration.apply(f));
+    let mut out = Vec::new();
+    let mut keyed = std::collections::BTreeSet::new();
+    for keyframe in &project.keyframes {
+        let Some(marks) = keyframe.actors.get(actor_id) else {
+            continue;
+        };
+        let Some(camera) = cameras.get(keyframe.frame as usize) else {
+            continue;
+        };
+        let mut joints = [None; Joint::COUNT];
+        let mut traces = [JointTrace::ESTIMATED; Joint::COUNT];
+        let clicked: Vec<Point2<f64>> = marks
+            .marked_joints()
+            .map(|(_, m)| Point2::new(m.px[0], m.px[1]))
+            .collect();
+        let extent = extent_in_square_pixels(&clicked, camera.camera.pixel_aspect);
+        let click_sigma = CLICK_SIGMA_PX.max(CLICK_SIGMA_SHARE * extent);
+        for (joint, mark) in marks.marked_joints() {
+            joints[joint.index()] = Some(JointObservation {
+                point_in_image: Point2::new(mark.px[0], mark.px[1]),
+                sigma_px: if mark.occluded {
+                    OCCLUDED_SIGMA_PX.max(4.0 * click_sigma)
+                } else {
+                    click_sigma
+                },
+                depth: mark.depth.map(|d| match d {
+                    DepthHint::Nearer => DepthOrder::Nearer,
+                    DepthHint::Farther => DepthOrder::Farther,
+                }),
+            });
+            traces[joint.index()] = JointTrace {
+                origin: JointOrigin::Clicked,
+                confidence: 1.0,
+                reprojection_px: None,
+                target_px: Some(mark.px),
+            };
+        }
+        if joints.iter().all(Option::is_none) {
+            continue;
+        }
+        let mut observations = KeyframeObservations::clicked(keyframe.frame, camera.camera, joints);
+        if let Some(joints) = detected.get(&keyframe.frame) {
+            add_detected_joints(joints, &mut observations, &mut traces);
+        }
+        if let Some(network) = network_frame(keyframe.frame) {
+            observations.prior = Some(network.direction_prior(&camera.camera));
+            add_network_joints(&network, &mut observations, &mut traces);
+        }
+        keyed.insert(keyframe.frame);
+        out.push(FrameEvidence {
+            observations,
+            traces,
+        });
+    }
+    // The frames between key-frames that a program saw: imported detections, the network.
+    let mut frames: std::collections::BTreeSet<u64> = detected.keys().copied().collect();
+    if let Some(network) = extra.network {
+        frames.extend(network.usable(actor_id).map(|(frame, _)| frame));
+    }
+    for frame in frames {
+        if keyed.contains(&frame) {
+            continue;
+        }
+        let Some(camera) = cameras.get(frame as usize) else {
+            continue;
+        };
+        let mut observations =
+            KeyframeObservations::clicked(frame, camera.camera, [None; Joint::COUNT]);
+        observations.evidence = Evidence::Detections;
+        let mut traces = [JointTrace::ESTIMATED; Joint::COUNT];
+        if let Some(joints) = detected.get(&frame) {
+            add_detected_joints(joints, &mut observations, &mut traces);
+        }
+        if let Some(network) = network_frame(frame) {
+            observations.prior = Some(network.direction_prior(&camera.camera));
+            add_network_joints(&network, &mut observations, &mut traces);
+        }
+        let trunk_seen = [
+            Joint::LeftHip,
+            Joint::RightHip,
+            Joint::LeftShoulder,
+            Joint::RightShoulder,
+        ]
+        .iter()
+        .all(|j| observations.joints[j.index()].is_some());
+        if !trunk_seen {
+            continue;
+        }
+        out.push(FrameEvidence {
+            observations,
+            traces,
+        });
+    }
+    out
+}
+
+/// The 2D uncertainty of an imported detection at full confidence, as a share of the
+/// detected body's extent in the image.
+pub const DETECTION_SIGMA_SHARE: f64 = 0.01;
+
+/// The largest distance between two of `points`, in square pixels (the fit's residuals
+/// are, so that a click's uncertainty is the same across as down).
+fn extent_in_square_pixels(points: &[Point2<f64>], pixel_aspect: f64) -> f64 {
+    points
+        .iter()
+        .flat_map(|a| {
+            points
+                .iter()
+                .map(move |b| ((a.x - b.x) * pixel_aspect).hypot(a.y - b.y))
+        })
+        .fold(0.0, f64::max)
+}
+
+/// One frame's imported detections of an actor: per joint its position and confidence.
+type DetectedJoints = [Option<(Point2<f64>, f64)>; Joint::COUNT];
+
+/// The actor's imported detections of the first view, by frame (the project's
+/// `detections`; a frame detected twice keeps the more confident of each joint).
+fn imported_detections(
+    project: &Project,
+    actor_id: &str,
+) -> std::collections::BTreeMap<u64, DetectedJoints> {
+    let mut frames: std::collections::BTreeMap<u64, DetectedJoints> = Default::default();
+    for detections in &project.detections {
+        if detections.actor != actor_id || detections.view_id() != crate::project::types::MAIN_VIEW
+        {
+            continue;
+        }
+        for (frame, joints) in detections.frames() {
+            let slot = frames.entry(frame).or_insert([None; Joint::COUNT]);
+            for (joint, [x, y, confidence]) in joints {
+                let better = slot[joint.index()].is_none_or(|(_, c)| confidence > c);
+                if confidence > 0.0 && better {
+                    slot[joint.index()] = Some((Point2::new(x, y), confidence));
+                }
+            }
+        }
+    }
+    frames
+}
+
+/// Imported detections for the joints `observations` does not have yet (a click wins).
+fn add_detected_joints(
+    joints: &DetectedJoints,
+    observations: &mut KeyframeObservations,
+    traces: &mut [JointTrace; Joint::COUNT],
+) {
+    let points: Vec<Point2<f64>> = joints.iter().flatten().map(|(p, _)| *p).collect();
+    let extent = extent_in_square_pixels(&points, observations.camera.pixel_aspect);
+    let sigma = (DETECTION_SIGMA_SHARE * extent).max(CLICK_SIGMA_PX);
+    for (i, joint) in joints.iter().enumerate() {
+        let Some((point, confidence)) = joint else {
+            continue;
+        };
+        if observations.joints[i].is_some() || *confidence < NETWORK_MIN_CONFIDENCE {
+            continue;
+        }
+        observations.joints[i] = Some(JointObservation {
+            point_in_image: *point,
+            sigma_px: sigma / confidence.sqrt(),
+            depth: None,
+        });
+        traces[i] = JointTrace {
+            origin: JointOrigin::Detected,
+            confidence: *confidence,
+            reprojection_px: None,
+            target_px: Some([point.x, point.y]),
+        };
+    }
+}
+
+/// How the actor's clicks differ from the network's joints, from the key-frames with both.
+fn calibration_of<'a>(
+    project: &Project,
+    actor_id: &str,
+    network_frame: &dyn Fn(u64) -> Option<&'a NetworkFrame>,
+) -> NetworkCalibration {
+    let pairs: Vec<([Option<Point2<f64>>; Joint::COUNT], &NetworkFrame)> = project
+        .keyframes
+        .iter()
+        .filter_map(|keyframe| {
+            let marks = keyframe.actors.get(actor_id)?;
+            let network = network_frame(keyframe.frame)?;
+            let mut clicks = [None; Joint::COUNT];
+            for (joint, mark) in marks.marked_joints() {
+                if !mark.occluded {
+                    clicks[joint.index()] = Some(Point2::new(mark.px[0], mark.px[1]));
+                }
+            }
+            Some((clicks, network))
+        })
+        .collect();
+    NetworkCalibration::measure(pairs.iter().map(|(clicks, network)| (clicks, *network)))
+}
+
+/// The network's joints for the joints `observations` does not have yet.
+fn add_network_joints(
+    network: &NetworkFrame,
+    observations: &mut KeyframeObservations,
+    traces: &mut [JointTrace; Joint::COUNT],
+) {
+    let sigma = NETWORK_SIGMA_SHARE * network.roi.side_px;
+    for (i, joint) in network.joints.iter().enumerate() {
+        if observations.joints[i].is_some() || joint.confidence < NETWORK_MIN_CONFIDENCE {
+            continue;
+        }
+        observations.joints[i] = Some(JointObservation {
+            point_in_image: joint.point_in_image,
+            sigma_px: sigma / joint.confidence.sqrt(),
+            depth: None,
+        });
+        traces[i] = JointTrace {
+            origin: JointOrigin::Proposed,
+            confidence: joint.confidence,
+            reprojection_px: None,
+            target_px: Some([joint.point_in_image.x, joint.point_in_image.y]),
+        };
+    }
+}
