@@ -33,6 +33,7 @@ import os
 import subprocess
 import sys
 import tempfile
+import time
 import csv
 
 HERE = os.path.dirname(os.path.abspath(__file__))
@@ -107,6 +108,32 @@ def oracle_hints(camera, number, joints):
             mark["depth"] = "nearer" if d < 0 else "farther"
 
 
+def truth_clicks(camera, number, joints, noise_px, offset):
+    """An experiment on what limits the error: each clicked joint moved to the TRC joint's
+    projection through the lab's calibration (no distortion), plus Gaussian noise."""
+    import random
+    rng = random.Random(1000 * number + sum(map(ord, camera)))
+    with open(FIXTURE, encoding="utf-8") as f:
+        cam = {c["name"]: c for c in json.load(f)["cameras"]}[camera]
+    truth = evaluation.read_trc(TRC).get(number)
+    if truth is None:
+        return
+    truth = dict(truth)
+    truth["pelvis"] = mid(truth, "LHip", "RHip")
+    scale = VIDEO_WIDTH[camera] / CALIBRATION_WIDTH
+    k = cam["k"]
+    for name, mark in joints.items():
+        point = truth["pelvis"] if name == "pelvis" else truth.get(TRC_OF.get(name))
+        if point is None:
+            continue
+        p = [sum(r * v for r, v in zip(cam["rotation"][i], point)) + cam["translation"][i]
+             for i in range(3)]
+        x = (k[0][0] * p[0] / p[2] + k[0][2]) * scale + rng.gauss(0, noise_px)
+        y = k[1][1] * p[1] / p[2] + k[1][2] + rng.gauss(0, noise_px)
+        mark["px"] = [round(x, 2), round(y, 2)]
+        mark.pop("occluded", None)
+
+
 def view_keyframes(camera, args, view=None):
     offset = 1 if args.video else 0
     corners = plate_corners(camera)
@@ -119,6 +146,8 @@ def view_keyframes(camera, args, view=None):
         if i == 0:
             kf["floor"] = [{"reference": "plate", "corners_px": corners}]
         joints = demo.joints_of(demo.select_subject(keypoint_people(camera, number), number))
+        if args.truth_clicks is not None:
+            truth_clicks(camera, number, joints, args.truth_clicks, offset)
         if args.oracle_hints:
             oracle_hints(camera, number, joints)
         kf["actors"] = {"subject": {"joints": joints}}
@@ -198,7 +227,7 @@ def figures(joints_csv, args):
     trc = evaluation.read_trc(TRC)
     ours = read_joints(joints_csv)
     offset = 1 if args.video else 0
-    key, rel, limbs, swapped, frames = [], [], [], 0, 0
+    key, every, rel, limbs, swapped, frames = [], [], [], [], 0, 0
     for frame, joints in sorted(ours.items()):
         truth = trc.get(frame - offset)
         if truth is None or frame - offset < 0:
@@ -209,6 +238,7 @@ def figures(joints_csv, args):
         root_o, root_t = mid(pos, "left_hip", "right_hip"), mid(truth, "LHip", "RHip")
         for ours_name, trc_name in evaluation.PAIRS.items():
             a, b = pos[ours_name], truth[trc_name]
+            every.append(math.dist(a, b))
             if is_key:
                 key.append(math.dist(a, b))
             ra = [x - r for x, r in zip(a, root_o)]
@@ -225,7 +255,7 @@ def figures(joints_csv, args):
             cross += math.dist(l, tr) + math.dist(r, tl)
         swapped += cross < same
     mean = lambda v: 1000 * sum(v) / len(v) if v else float("nan")
-    return {"keyframe": mean(key), "root_relative": mean(rel), "limbs": mean(limbs),
+    return {"keyframe": mean(key), "all_frames": mean(every), "root_relative": mean(rel), "limbs": mean(limbs),
             "swapped": swapped, "frames": frames}
 
 
@@ -256,6 +286,8 @@ def main():
     ap.add_argument("--views", action="store_true")
     ap.add_argument("--oracle-hints", action="store_true",
                     help="depth hints from the triangulation (an experiment, not a use)")
+    ap.add_argument("--truth-clicks", type=float, metavar="NOISE_PX",
+                    help="an experiment: the clicks on the TRC's projections plus this noise")
     ap.add_argument("--keep")
     ap.add_argument("--extra", nargs="*", default=[])
     args = ap.parse_args()
@@ -263,26 +295,31 @@ def main():
     out_dir = args.keep or tempfile.mkdtemp(prefix="eval-lab-")
     os.makedirs(out_dir, exist_ok=True)
     setups = [cameras] if args.views else [[c] for c in cameras]
-    print("| set-up | frames | key-frame MPJPE | root-relative, all frames | 12 limb joints root-relative | swapped frames |")
-    print("|---|---:|---:|---:|---:|---:|")
+    print("| set-up | frames | key-frame MPJPE | MPJPE, all frames | root-relative, all frames | 12 limb joints root-relative | swapped frames | solve time |")
+    print("|---|---:|---:|---:|---:|---:|---:|---:|")
     rows = []
     for setup in setups:
         name = "+".join(setup)
         project_path = os.path.join(out_dir, f"{name}.mocap.json")
         with open(project_path, "w", encoding="utf-8") as f:
             f.write(demo.dumps(project_for(setup, args)) + "\n")
+        started = time.monotonic()
         joints, stderr = solve(project_path, os.path.join(out_dir, name), args)
+        seconds = time.monotonic() - started
         r = figures(joints, args)
+        r["seconds"] = seconds
         rows.append(r)
-        print(f"| {name} | {r['frames']} | {r['keyframe']:.1f} mm | {r['root_relative']:.1f} mm | "
-              f"{r['limbs']:.1f} mm | {r['swapped']} |", flush=True)
+        print(f"| {name} | {r['frames']} | {r['keyframe']:.1f} mm | {r['all_frames']:.1f} mm | "
+              f"{r['root_relative']:.1f} mm | {r['limbs']:.1f} mm | {r['swapped']} | "
+              f"{seconds:.2f} s |", flush=True)
         for line in stderr.splitlines():
-            if "warning" in line or "swapped" in line:
+            if "warning" in line or "swapped" in line or "view" in line:
                 print(f"  ({name}: {line.strip()})", file=sys.stderr)
     if len(rows) > 1:
         m = lambda k: sum(r[k] for r in rows) / len(rows)
-        print(f"| mean | | {m('keyframe'):.1f} mm | {m('root_relative'):.1f} mm | {m('limbs'):.1f} mm | "
-              f"{sum(r['swapped'] for r in rows)} |")
+        print(f"| mean | | {m('keyframe'):.1f} mm | {m('all_frames'):.1f} mm | "
+              f"{m('root_relative'):.1f} mm | {m('limbs'):.1f} mm | "
+              f"{sum(r['swapped'] for r in rows)} | {m('seconds'):.2f} s |")
     print(f"(projects and outputs in {out_dir})", file=sys.stderr)
 
 

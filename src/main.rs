@@ -21,7 +21,7 @@ use mocap_annotator::project::load_project;
 use mocap_annotator::project::save_project;
 use mocap_annotator::project::{ClipInfo, Project};
 use mocap_annotator::video::cut_detection::detect_cuts;
-use mocap_annotator::video::probe::{clip_of_project, source_options};
+use mocap_annotator::video::probe::{clip_of_project, source_options, with_view_clips};
 use mocap_annotator::video::{FrameSource, GrayReadAhead, SourceOptions};
 
 #[derive(Parser, Debug)]
@@ -218,6 +218,8 @@ fn solve(args: &SolveArgs) -> Result<()> {
     let project = load_project(&args.project)?;
     let probed = clip_of_project(&project, &args.project)
         .with_context(|| format!("{}", args.project.display()))?;
+    let (project, view_warnings) = with_view_clips(&project, &args.project)
+        .with_context(|| format!("{}", args.project.display()))?;
     if let Some((video, reason)) = &probed.unreadable_video
         && !args.no_tracking
     {
@@ -228,7 +230,7 @@ fn solve(args: &SolveArgs) -> Result<()> {
             video.display()
         );
     }
-    for warning in &probed.warnings {
+    for warning in probed.warnings.iter().chain(&view_warnings) {
         eprintln!("mocap-annotator: warning: {warning}");
     }
     let clip = probed.clip;
@@ -262,6 +264,7 @@ fn solve(args: &SolveArgs) -> Result<()> {
         network.as_ref(),
     )
     .with_context(|| format!("{}", args.project.display()))?;
+    report_time_offsets(&project, &args.project, &solution, &clip);
     let request = OutputRequest {
         cameras: args.cameras.clone(),
         joints: args.joints.clone(),
@@ -308,6 +311,42 @@ fn solve(args: &SolveArgs) -> Result<()> {
     write_outputs(&request, &source, &mut progress)
         .with_context(|| format!("{}", args.project.display()))?;
     Ok(())
+}
+
+/// For each other view, its offset checked against the first view
+/// ([`mocap_annotator::motion::views::check_time_offsets`]): one line on stderr, a warning
+/// where another offset within ±1 s fits its clicks clearly better.
+fn report_time_offsets(
+    project: &Project,
+    project_path: &Path,
+    solution: &Solution,
+    clip: &ClipInfo,
+) {
+    for check in mocap_annotator::motion::views::check_time_offsets(project, solution, clip) {
+        let Some(view) = solution.views.iter().find(|v| v.id == check.view) else {
+            continue;
+        };
+        let ((offset, distance), (best_offset, best_distance)) = (check.current, check.best);
+        let frames_apart = check.frames_apart(view.clip.fps);
+        if check.is_doubtful(view.clip.fps) {
+            eprintln!(
+                "mocap-annotator: warning: {}: view {:?}: its clicks of {:?} lie {distance:.1} px \
+                 from the first view's epipolar lines at time_offset_s {offset:.4}, \
+                 {best_distance:.1} px at {best_offset:.4} ({frames_apart:+} of its frames): is \
+                 its offset right?",
+                project_path.display(),
+                check.view,
+                check.actor,
+            );
+        } else {
+            eprintln!(
+                "mocap-annotator: view {:?}: its clicks of {:?} lie {distance:.1} px from the \
+                 first view's epipolar lines at time_offset_s {offset:.4}; no offset within ±1 s \
+                 fits clearly better (the least: {best_distance:.1} px at {best_offset:.4})",
+                check.view, check.actor,
+            );
+        }
+    }
 }
 
 /// Solves the project; with its video (unless `no_tracking`), the in-betweens are fitted to

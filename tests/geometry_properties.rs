@@ -53,6 +53,34 @@ fn free_focal() -> Intrinsics {
 proptest! {
     #![proptest_config(ProptestConfig { cases: 400, failure_persistence: None, ..ProptestConfig::default() })]
 
+    /// A point seen exactly by two to four cameras at least 20° apart around it is found
+    /// within 0.1 mm.
+    #[test]
+    fn triangulation_finds_exactly_seen_points(
+        x in 0.0..4.0f64, y in 0.0..3.0f64, z in 0.0..2.0f64,
+        azimuths in proptest::collection::vec(0.0..360.0f64, 2..5),
+        elevation in 5.0..50.0f64,
+    ) {
+        use mocap_annotator::geometry::triangulation::{Sighting, triangulate};
+        let apart = azimuths.iter().enumerate().any(|(i, a)| {
+            azimuths[..i].iter().any(|b| {
+                let d = (a - b).rem_euclid(360.0);
+                d.min(360.0 - d) > 20.0 && d.min(360.0 - d) < 160.0
+            })
+        });
+        prop_assume!(apart);
+        let point = Point3::new(x, y, z);
+        let sightings: Vec<Sighting> = azimuths
+            .iter()
+            .map(|a| {
+                let camera = camera_from(8.0, elevation, *a, 1500.0);
+                Sighting { camera, point_in_image: camera.project(&point).unwrap(), sigma_px: 2.0 }
+            })
+            .collect();
+        let found = triangulate(&sightings).unwrap();
+        prop_assert!((found - point).norm() < 1e-4, "{found} against {point}");
+    }
+
     /// Exact corners of a 4 m × 3 m rectangle: f within 0.01 %, rotation within 0.01°.
     #[test]
     fn exact_corners_recover_focal_and_rotation(

@@ -3,11 +3,12 @@
 //! world to camera, and where the camera came from. Non-square pixels (the project's or the
 //! video's pixel aspect ≠ 1) add two optional fields: `pixel_aspect` (width / height of a
 //! pixel) and `focal_px_x` (fx); `focal_px` is then fy, the focal length in pixels of the
-//! image's height.
+//! image's height. A project with several views adds each other view's cameras, one entry
+//! per frame of that view, each with its `"view"` (absent for the first view).
 
 use serde::Serialize;
 
-use crate::motion::FrameCamera;
+use crate::motion::{FrameCamera, ViewCameras};
 
 #[derive(Serialize)]
 struct CamerasFile<'a> {
@@ -16,6 +17,8 @@ struct CamerasFile<'a> {
 
 #[derive(Serialize)]
 struct CameraEntry<'a> {
+    #[serde(skip_serializing_if = "Option::is_none")]
+    view: Option<&'a str>,
     frame: u64,
     focal_px: f64,
     #[serde(skip_serializing_if = "Option::is_none")]
@@ -28,14 +31,22 @@ struct CameraEntry<'a> {
     source: &'a str,
 }
 
-/// The cameras JSON text for a clip's cameras.
-pub fn cameras_json(cameras: &[FrameCamera]) -> Result<String, serde_json::Error> {
-    let frames = cameras
+/// The cameras JSON text for a clip's cameras and those of its other views.
+pub fn cameras_json(
+    cameras: &[FrameCamera],
+    views: &[ViewCameras],
+) -> Result<String, serde_json::Error> {
+    let first = cameras.iter().map(|c| (None, c));
+    let others = views
         .iter()
-        .map(|c| {
+        .flat_map(|v| v.cameras.iter().map(move |c| (Some(v.id.as_str()), c)));
+    let frames = first
+        .chain(others)
+        .map(|(view, c)| {
             let m = c.camera.rotation.matrix();
             let square = c.camera.pixel_aspect == 1.0;
             CameraEntry {
+                view,
                 frame: c.frame,
                 focal_px: c.camera.focal_px,
                 focal_px_x: (!square).then(|| c.camera.fx()),

@@ -111,10 +111,11 @@ pub fn build_outputs(
     let (solution, clip) = (source.solution, source.clip);
     let mut files = Vec::new();
     if let Some(path) = &request.cameras {
-        let text = cameras_json(&solution.cameras).map_err(|e| ExportError::Cameras {
-            path: path.clone(),
-            source: e,
-        })?;
+        let text =
+            cameras_json(&solution.cameras, &solution.views).map_err(|e| ExportError::Cameras {
+                path: path.clone(),
+                source: e,
+            })?;
         files.push((path.clone(), text.into_bytes()));
     }
     if request.needs_actors() {

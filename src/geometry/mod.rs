@@ -9,5 +9,6 @@ pub mod homography;
 pub mod least_squares;
 pub mod rotation;
 pub mod symmetric_eigen;
+pub mod triangulation;
 
 pub use camera::PinholeCamera;

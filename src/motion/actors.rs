@@ -18,12 +18,13 @@ use crate::body::fit::{
 };
 use crate::body::{Bone, Joint, Pose};
 use crate::geometry::rotation::slerp_rotation;
-use crate::project::Project;
+use crate::project::{ClipInfo, Project};
 
 use super::cameras::FrameCamera;
 use super::evidence::{ExtraEvidence, FrameEvidence, actor_evidence};
 use super::inbetween::JointTrace;
 use super::shots::{KeyedFrom, Shots, keyed_from};
+use super::views::{ViewCameras, merge_view_evidence};
 
 /// Where a frame's pose of an actor came from.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
@@ -80,13 +81,37 @@ pub fn actor_observations(
 pub fn solve_actors(
     project: &Project,
     cameras: &[FrameCamera],
-    frame_count: u64,
+    views: &[ViewCameras],
+    clip: &ClipInfo,
     extra: ExtraEvidence<'_>,
 ) -> (Vec<ActorSolution>, Vec<(String, FitError)>) {
+    let frame_count = clip.frame_count;
+    let main = project.main_view_only();
+    let view_projects: Vec<(&ViewCameras, Project)> = views
+        .iter()
+        .filter_map(|v| Some((v, project.view_project(&v.id)?)))
+        .collect();
     let mut solutions = Vec::new();
     let mut failures = Vec::new();
     for actor in &project.actors {
-        let evidence = actor_evidence(project, &actor.id, cameras, extra);
+        let evidence = actor_evidence(&main, &actor.id, cameras, extra);
+        let evidence = if view_projects.is_empty() {
+            evidence
+        } else {
+            let others: Vec<(&ViewCameras, Vec<FrameEvidence>)> = view_projects
+                .iter()
+                .map(|(view, view_project)| {
+                    let seen = actor_evidence(
+                        view_project,
+                        &actor.id,
+                        &view.cameras,
+                        ExtraEvidence::default(),
+                    );
+                    (*view, seen)
+                })
+                .collect();
+            merge_view_evidence(evidence, &others, cameras, clip)
+        };
         if evidence.is_empty() {
             continue;
         }
@@ -101,7 +126,7 @@ pub fn solve_actors(
             evidence.iter().map(|e| e.observations.clone()).collect();
         match fit_actor(&observations, &settings) {
             Ok(fit) => {
-                let poses = interpolate_poses(&fit, &Shots::of_project(project, frame_count));
+                let poses = interpolate_poses(&fit, &Shots::of_project(&main, frame_count));
                 let traces = fitted_traces(&fit, &evidence, frame_count);
                 solutions.push(ActorSolution {
                     actor_id: actor.id.clone(),

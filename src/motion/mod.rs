@@ -12,6 +12,7 @@ pub mod incremental;
 pub mod network;
 pub mod shots;
 pub mod tracking;
+pub mod views;
 
 use thiserror::Error;
 
@@ -24,6 +25,7 @@ pub use cameras::{CameraSource, FrameCamera};
 pub use evidence::ExtraEvidence;
 pub use inbetween::{InbetweenSettings, JointOrigin, JointTrace, TrackCache, TrackingStats};
 pub use tracking::{GrayFrames, GrayImage};
+pub use views::ViewCameras;
 
 /// Why a project could not be solved. Each names the key-frame at fault.
 #[derive(Debug, Error, Clone, PartialEq)]
@@ -45,6 +47,12 @@ pub enum SolveError {
     },
     #[error("the solve was cancelled")]
     Cancelled,
+    #[error("view {view:?}{}: {reason}", frame.map(|f| format!(", key-frame {f}")).unwrap_or_default())]
+    View {
+        view: String,
+        frame: Option<u64>,
+        reason: String,
+    },
 }
 
 impl SolveError {
@@ -60,6 +68,7 @@ impl SolveError {
                 FitError::NoKeyframes => None,
             },
             SolveError::Cancelled => None,
+            SolveError::View { frame, .. } => *frame,
         }
     }
 }
@@ -69,6 +78,8 @@ impl SolveError {
 pub struct Solution {
     /// One camera per frame, in frame order.
     pub cameras: Vec<FrameCamera>,
+    /// The cameras of the other views (spec "several views"), in the project's order.
+    pub views: Vec<ViewCameras>,
     /// Every actor with marks that could be fitted, in the project's order.
     pub actors: Vec<ActorSolution>,
     /// The actors with marks that could not be fitted yet, and why.
@@ -87,20 +98,18 @@ impl Solution {
 
 /// Solves a validated project over its whole clip.
 pub fn solve_project(project: &Project, clip: &ClipInfo) -> Result<Solution, SolveError> {
-    let project = &*project.main_view_only();
-    let cameras = cameras::solve_cameras(project, clip)?;
-    let (actors, failures) = actors::solve_actors(
-        project,
-        &cameras,
-        clip.frame_count,
-        ExtraEvidence::default(),
-    );
+    let main = project.main_view_only();
+    let cameras = cameras::solve_cameras(&main, clip)?;
+    let views = views::solve_view_cameras(project, clip)?;
+    let (actors, failures) =
+        actors::solve_actors(project, &cameras, &views, clip, ExtraEvidence::default());
     let actor_failures = failures
         .into_iter()
         .map(|(actor, source)| SolveError::Fit { actor, source })
         .collect();
     Ok(Solution {
         cameras,
+        views,
         actors,
         actor_failures,
     })
@@ -224,15 +233,20 @@ pub fn refine_with_network(
     cache: &mut crate::pose::cache::PoseCache,
     progress: &mut dyn FnMut(u64, u64) -> bool,
 ) -> Result<network::NetworkStats, SolveError> {
-    let project = &*project.main_view_only();
-    let (evidence, stats) =
-        network::run_network(project, solution, frames, settings, cache, progress)
-            .map_err(|_| SolveError::Cancelled)?;
+    let (evidence, stats) = network::run_network(
+        &project.main_view_only(),
+        solution,
+        frames,
+        settings,
+        cache,
+        progress,
+    )
+    .map_err(|_| SolveError::Cancelled)?;
     let extra = ExtraEvidence {
         network: Some(&evidence),
     };
     let (actors, failures) =
-        actors::solve_actors(project, &solution.cameras, clip.frame_count, extra);
+        actors::solve_actors(project, &solution.cameras, &solution.views, clip, extra);
     solution.actors = actors;
     solution.actor_failures = failures
         .into_iter()

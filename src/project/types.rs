@@ -374,6 +374,44 @@ impl Project {
             .find(|keyframe| keyframe.frame == frame && keyframe.is_main_view())
     }
 
+    /// The view with that id (`None` for the first view and unknown ids).
+    pub fn view(&self, id: &str) -> Option<&View> {
+        self.views.iter().find(|view| view.id == id)
+    }
+
+    /// Another view of the project as a project of its own: that view's video, camera,
+    /// key-frames and detections (marked as the first view's), the same references and
+    /// actors, and no other view. `None` for an id that is not one of `views`.
+    pub fn view_project(&self, id: &str) -> Option<Project> {
+        let view = self.view(id)?;
+        let mut keyframes: Vec<Keyframe> = self
+            .keyframes
+            .iter()
+            .filter(|k| k.view_id() == id)
+            .cloned()
+            .collect();
+        for keyframe in &mut keyframes {
+            keyframe.view = None;
+        }
+        let mut detections: Vec<Detections> = self
+            .detections
+            .iter()
+            .filter(|d| d.view_id() == id)
+            .cloned()
+            .collect();
+        for detection in &mut detections {
+            detection.view = None;
+        }
+        Some(Project {
+            video: view.video.clone(),
+            camera: view.camera.clone(),
+            keyframes,
+            views: Vec::new(),
+            detections,
+            ..self.clone()
+        })
+    }
+
     /// The project as a reader of one view sees it: the first view's key-frames and
     /// detections only (the other views are kept for the round trip, and left out here).
     pub fn main_view_only(&self) -> std::borrow::Cow<'_, Project> {

@@ -39,6 +39,45 @@ pub enum ClipError {
     /// No video, and the project does not write the clip's dimensions.
     #[error(transparent)]
     Project(#[from] ProjectError),
+    /// Another view's clip is not known.
+    #[error("view {view:?}: {source}")]
+    View {
+        view: String,
+        #[source]
+        source: Box<ClipError>,
+    },
+}
+
+/// `project` with the size, rate and length of each of its other views (spec "several
+/// views") read from that view's video as [`clip_of_project`] reads the first view's, and
+/// the warnings on the way (each naming its view). Only the copy in memory changes.
+pub fn with_view_clips(
+    project: &Project,
+    project_path: &Path,
+) -> Result<(Project, Vec<String>), ClipError> {
+    let mut filled = project.clone();
+    let mut warnings = Vec::new();
+    for view in &mut filled.views {
+        let Some(view_project) = project.view_project(&view.id) else {
+            continue;
+        };
+        let probed = clip_of_project(&view_project, project_path).map_err(|e| ClipError::View {
+            view: view.id.clone(),
+            source: Box::new(e),
+        })?;
+        warnings.extend(
+            probed
+                .warnings
+                .iter()
+                .map(|w| format!("view {:?}: {w}", view.id)),
+        );
+        let video = view.video.get_or_insert_with(Default::default);
+        video.width = Some(probed.clip.width);
+        video.height = Some(probed.clip.height);
+        video.fps = Some(probed.clip.fps);
+        video.frame_count = Some(probed.clip.frame_count);
+    }
+    Ok((filled, warnings))
 }
 
 /// The options to open `project`'s video with (`clip_fps` is the rate of a folder of images).

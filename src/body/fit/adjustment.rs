@@ -12,7 +12,7 @@ use super::priors::{
     LENGTH_PRIOR_RESIDUALS, Term, add_direction_prior_blocks, add_pose_only_blocks,
     length_prior_residuals,
 };
-use super::residuals::{Globals, observation_block, observation_residual_count};
+use super::residuals::{BlockRole, Globals, observation_block, observation_residual_count};
 use super::{FitSettings, KeyframeObservations};
 use crate::body::{BoneLengths, Joint, Pose};
 use crate::geometry::least_squares::{GroupLayout, LeastSquaresProblem, SolverOptions};
@@ -38,12 +38,22 @@ fn add_keyframe_blocks<'a>(
             Globals::Fixed(lengths_from_parameters(global), global[LN_STATURE].exp()),
         ),
     };
-    problem.add_block_with_jacobian(
-        indices,
-        observation_residual_count(),
-        move |p, r, jacobian| observation_block(p, globals, observations, r, jacobian),
-    );
-    let mut terms = vec![Term::Observation];
+    // The first view's block holds the floor and the contact too; each other view's only its
+    // reprojections and hints.
+    let mut terms = Vec::new();
+    let robust = !observations.others.is_empty();
+    for (index, view) in observations.views().enumerate() {
+        let role = BlockRole {
+            floor: index == 0,
+            robust,
+        };
+        problem.add_block_with_jacobian(
+            indices.clone(),
+            observation_residual_count(),
+            move |p, r, jacobian| observation_block(p, globals, &view, role, r, jacobian),
+        );
+        terms.push(Term::Observation);
+    }
     terms.extend(add_pose_only_blocks(problem, offset));
     if let Some(prior) = &observations.prior {
         terms.extend(add_direction_prior_blocks(problem, offset, prior));

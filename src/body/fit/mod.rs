@@ -45,7 +45,7 @@ use adjustment::{adjust, refine_keyframe};
 pub use adjustment::{cost_breakdown, total_cost};
 use mirrors::try_mirrors;
 use parameters::{LN_STATURE, global_parameters, lengths_from_parameters};
-use placement::{initial_pose, initial_poses};
+use placement::{initial_pose, initial_poses, triangulated_lengths};
 
 /// Which side of its parent joint a joint is on, along the camera's line of sight.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
@@ -74,6 +74,34 @@ pub struct KeyframeObservations {
     pub prior: Option<DirectionPrior>,
     /// Whether the user annotated the frame or only a program did.
     pub evidence: Evidence,
+    /// What the other cameras of the same instant saw (several views of one motion).
+    pub others: Vec<ViewObservations>,
+}
+
+/// What one camera saw of the actor at one instant.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ViewObservations {
+    pub camera: PinholeCamera,
+    /// Indexed by [`Joint::index`]; `None` where not marked.
+    pub joints: [Option<JointObservation>; Joint::COUNT],
+}
+
+impl ViewObservations {
+    /// How many of the trunk's joints (pelvis, hips, neck, shoulders, head) it saw.
+    pub fn trunk_joints(&self) -> usize {
+        [
+            Joint::Pelvis,
+            Joint::LeftHip,
+            Joint::RightHip,
+            Joint::Neck,
+            Joint::LeftShoulder,
+            Joint::RightShoulder,
+            Joint::Head,
+        ]
+        .iter()
+        .filter(|j| self.joints[j.index()].is_some())
+        .count()
+    }
 }
 
 impl KeyframeObservations {
@@ -89,7 +117,21 @@ impl KeyframeObservations {
             joints,
             prior: None,
             evidence: Evidence::Keyframe,
+            others: Vec::new(),
         }
+    }
+
+    /// The first view's camera and joints.
+    pub fn main_view(&self) -> ViewObservations {
+        ViewObservations {
+            camera: self.camera,
+            joints: self.joints,
+        }
+    }
+
+    /// Every view, the first first.
+    pub fn views(&self) -> impl Iterator<Item = ViewObservations> + '_ {
+        std::iter::once(self.main_view()).chain(self.others.iter().copied())
     }
 }
 
@@ -217,10 +259,14 @@ pub fn fit_actor_with(
     let mut global = match &experiment.start_lengths {
         Some((lengths, stature)) => global_parameters(lengths, *stature),
         None => {
+            // Measured lengths first, then those several views triangulate, then the
+            // default proportions of the stature.
             let mut lengths = BoneLengths::for_stature(stature);
+            let triangulated = triangulated_lengths(&observations);
             for bone in Bone::ALL {
-                if let Some(known) = settings.known_lengths_m[bone.index()].filter(|l| *l > 0.0) {
-                    lengths.0[bone.index()] = known;
+                let known = settings.known_lengths_m[bone.index()].filter(|l| *l > 0.0);
+                if let Some(length) = known.or(triangulated[bone.index()]) {
+                    lengths.0[bone.index()] = length;
                 }
             }
             global_parameters(&lengths, stature)

@@ -10,13 +10,14 @@ use nalgebra::{Point2, Point3, Rotation3, Vector3};
 
 use super::adjustment::refine_keyframe;
 use super::parameters::{LN_STATURE, lengths_from_parameters};
-use super::{DepthOrder, FitError, KeyframeObservations};
+use super::{DepthOrder, FitError, KeyframeObservations, ViewObservations};
 use crate::body::limits::limit_cost;
 use crate::body::{Bone, BoneLengths, Joint, Pose};
 use crate::geometry::PinholeCamera;
 use crate::geometry::camera::RaySphere;
 use crate::geometry::epnp::{PnpIntrinsics, solve_pnp};
 use crate::geometry::rotation::angle_between_deg;
+use crate::geometry::triangulation::{Sighting, triangulate};
 
 /// Places a bone's child on its ray at the bone's length from `parent`: the two mirror
 /// candidates (nearer first), or the single closest direction when the ray misses the sphere.
@@ -66,15 +67,17 @@ pub(super) fn trunk_model(lengths: &BoneLengths) -> Vec<(Joint, Point3<f64>)> {
     ]
 }
 
-/// Candidate trunk placements (`world_from_trunk`, pelvis position) for a key-frame.
+/// Candidate trunk placements (`world_from_trunk`, pelvis position) for a key-frame, from
+/// the view that sees most of its trunk (the first on a tie).
 fn trunk_candidates(
     observations: &KeyframeObservations,
     lengths: &BoneLengths,
 ) -> Vec<(Rotation3<f64>, Point3<f64>)> {
-    let camera = &observations.camera;
+    let view = placement_view(observations);
+    let camera = &view.camera;
     let (mut model, mut image) = (Vec::new(), Vec::new());
     for (joint, point) in trunk_model(lengths) {
-        if let Some(observed) = &observations.joints[joint.index()] {
+        if let Some(observed) = &view.joints[joint.index()] {
             model.push(point);
             // EPnP works in square pixels.
             let mut in_square_pixels = observed.point_in_image;
@@ -154,6 +157,7 @@ fn place_limbs(
     trunk: (Rotation3<f64>, Point3<f64>),
     previous: Option<&Pose>,
 ) -> (Pose, Vec<Bone>) {
+    let view = placement_view(observations);
     let mut pose = Pose::rest(trunk.1, trunk.0);
     // Unmarked bones start from the previous key-frame's directions, relative to the trunk.
     if let Some(previous) = previous {
@@ -166,11 +170,11 @@ fn place_limbs(
             *d = change * p;
         }
     }
-    let camera = &observations.camera;
+    let camera = &view.camera;
     let mut guessed = Vec::new();
     for bone in LIMB_BONES {
         let (parent, child) = bone.joints();
-        let Some(observed) = &observations.joints[child.index()] else {
+        let Some(observed) = &view.joints[child.index()] else {
             continue;
         };
         let joints = pose.joint_positions(lengths);
@@ -228,13 +232,126 @@ fn place_limbs(
     (pose, guessed)
 }
 
-/// The best initial pose of a key-frame over its trunk candidates.
+/// The view that sees most of the trunk (the first on a tie).
+fn placement_view(observations: &KeyframeObservations) -> ViewObservations {
+    let mut best = observations.main_view();
+    for view in &observations.others {
+        if view.trunk_joints() > best.trunk_joints() {
+            best = *view;
+        }
+    }
+    best
+}
+
+/// Each joint that two views or more see, triangulated ([`triangulate`]).
+fn triangulated_joints(observations: &KeyframeObservations) -> [Option<Point3<f64>>; Joint::COUNT] {
+    std::array::from_fn(|i| {
+        let sightings: Vec<Sighting> = observations
+            .views()
+            .filter_map(|view| {
+                let observed = view.joints[i]?;
+                Some(Sighting {
+                    camera: view.camera,
+                    point_in_image: observed.point_in_image,
+                    sigma_px: observed.sigma_px,
+                })
+            })
+            .collect();
+        triangulate(&sightings)
+    })
+}
+
+/// A pose through the triangulated joints of a key-frame seen by several views: the pelvis
+/// frame from the hips and the trunk, the chest frame from the shoulders and the trunk, each
+/// free bone along its two triangulated joints (else as `previous` had it, else at rest).
+/// `None` without the hips and the neck (or the shoulders) triangulated.
+fn triangulated_pose(observations: &KeyframeObservations, previous: Option<&Pose>) -> Option<Pose> {
+    if observations.others.is_empty() {
+        return None;
+    }
+    let joints = triangulated_joints(observations);
+    let at = |j: Joint| joints[j.index()];
+    let (left_hip, right_hip) = (at(Joint::LeftHip)?, at(Joint::RightHip)?);
+    let pelvis = at(Joint::Pelvis).unwrap_or(nalgebra::center(&left_hip, &right_hip));
+    let shoulders = at(Joint::LeftShoulder).zip(at(Joint::RightShoulder));
+    let neck = at(Joint::Neck).or_else(|| shoulders.map(|(l, r)| nalgebra::center(&l, &r)))?;
+    let frame = |right: Vector3<f64>, up: Vector3<f64>| -> Option<Rotation3<f64>> {
+        let up = up.try_normalize(1e-9)?;
+        let right = (right - up * right.dot(&up)).try_normalize(1e-9)?;
+        let forward = up.cross(&right);
+        Some(Rotation3::from_matrix_unchecked(
+            nalgebra::Matrix3::from_columns(&[right, forward, up]),
+        ))
+    };
+    let pelvis_frame = frame(right_hip - left_hip, neck - pelvis)?;
+    let chest_frame = match shoulders {
+        Some((l, r)) => frame(r - l, neck - pelvis)?,
+        None => pelvis_frame,
+    };
+    let mut pose = Pose::rest(pelvis, pelvis_frame);
+    pose.chest = chest_frame;
+    if let Some(previous) = previous {
+        let change = pelvis_frame * previous.pelvis.inverse();
+        for (d, p) in pose
+            .free_directions
+            .iter_mut()
+            .zip(&previous.free_directions)
+        {
+            *d = change * p;
+        }
+    }
+    for bone in LIMB_BONES {
+        let (parent, child) = bone.joints();
+        let parent_point = if parent == Joint::Neck {
+            Some(neck)
+        } else {
+            at(parent)
+        };
+        if let (Some(a), Some(b)) = (parent_point, at(child))
+            && let Some(d) = (b - a).try_normalize(1e-9)
+        {
+            pose.set_direction(bone, d);
+        }
+    }
+    Some(pose)
+}
+
+/// The median length of each bone over the key-frames where several views triangulate both
+/// its joints (at least three of them), for the fit's first lengths.
+pub(super) fn triangulated_lengths(
+    observations: &[KeyframeObservations],
+) -> [Option<f64>; Bone::COUNT] {
+    let triangulated: Vec<[Option<Point3<f64>>; Joint::COUNT]> = observations
+        .iter()
+        .filter(|o| !o.others.is_empty())
+        .map(triangulated_joints)
+        .collect();
+    std::array::from_fn(|b| {
+        let (parent, child) = Bone::ALL[b].joints();
+        let mut lengths: Vec<f64> = triangulated
+            .iter()
+            .filter_map(|joints| Some((joints[child.index()]? - joints[parent.index()]?).norm()))
+            .collect();
+        if lengths.len() < 3 {
+            return None;
+        }
+        lengths.sort_by(f64::total_cmp);
+        Some(lengths[lengths.len() / 2])
+    })
+}
+
+/// The best initial pose of a key-frame over its trunk candidates (and, seen by several
+/// views, its triangulated pose).
 pub(super) fn initial_pose(
     observations: &KeyframeObservations,
     global: &[f64],
     previous: Option<&Pose>,
 ) -> Option<(Pose, Vec<Bone>)> {
     let lengths = lengths_from_parameters(global);
+    if let Some(pose) = triangulated_pose(observations, previous) {
+        let (refined, _) = refine_keyframe(observations, global, &pose, 8);
+        return Some((refined, Vec::new()));
+    }
     let mut candidates = trunk_candidates(observations, &lengths);
     if candidates.is_empty() {
         let previous = previous?;
@@ -277,9 +394,10 @@ pub(super) fn initial_poses(
     let mut fitted = Vec::with_capacity(poses.len());
     for (observation, placed) in observations.iter().zip(poses) {
         let Some((pose, bones)) = placed else {
+            let view = placement_view(observation);
             let found = trunk_model(&BoneLengths::for_stature(stature))
                 .iter()
-                .filter(|(j, _)| observation.joints[j.index()].is_some())
+                .filter(|(j, _)| view.joints[j.index()].is_some())
                 .count();
             return Err(FitError::TooFewTrunkJoints {
                 frame: observation.frame,

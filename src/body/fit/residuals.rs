@@ -10,8 +10,8 @@ use super::parameters::{
     CHEST_ROTATION, GLOBAL_PARAMETERS, LN_STATURE, PELVIS_ROTATION, POSE_PARAMETERS,
     direction_offset, lengths_from_parameters, pose_from_parameters,
 };
-use super::{DepthOrder, KeyframeObservations};
-use crate::body::robust::{huber, huber_slope, smooth_hinge, smooth_hinge_slope};
+use super::{DepthOrder, ViewObservations};
+use crate::body::robust::{HUBER_K, huber, huber_slope, smooth_hinge, smooth_hinge_slope};
 use crate::body::skeleton::ANKLE_HEIGHT_FRACTION;
 use crate::body::{Bone, BoneLengths, Joint, Pose};
 use crate::geometry::rotation::rotation_from_vector;
@@ -22,17 +22,56 @@ pub(super) const fn observation_residual_count() -> usize {
     2 * Joint::COUNT + Joint::COUNT + Joint::COUNT + 1
 }
 
+/// What one view's block of a key-frame holds besides its reprojections.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub(super) struct BlockRole {
+    /// The floor and the contact (once per key-frame: its first view's block); else those
+    /// rows are zero.
+    pub floor: bool,
+    /// Each joint's reprojection under Huber's loss on its distance in σ (isotropic): where
+    /// several views see the key-frame, a view whose click disagrees with the others (an
+    /// occluded joint guessed) is outvoted rather than bending the pose. One view has no
+    /// second sighting to tell an outlier by, and keeps the plain squares.
+    pub robust: bool,
+}
+
+/// Where a view's reprojection turns from quadratic to linear (in σ) where several views
+/// see a key-frame. The lab's four cameras, OpenPose's clicks: 35.2 mm at 3 σ, 34.7 at 2 σ,
+/// the same below.
+const VIEW_OUTLIER_K: f64 = 2.0;
+
+/// Huber's loss on the length of a 2D residual `r` (in σ): the residual whose square is
+/// that loss, and its derivative with respect to `r` (a I + (b − a) n nᵀ, n = r / |r|).
+fn robust_pixel_residual(r: [f64; 2]) -> ([f64; 2], [[f64; 2]; 2]) {
+    // Huber's loss at VIEW_OUTLIER_K σ: `huber` scaled from its own corner at HUBER_K σ.
+    let scale = HUBER_K / VIEW_OUTLIER_K;
+    let norm = r[0].hypot(r[1]);
+    if norm <= VIEW_OUTLIER_K {
+        return (r, [[1.0, 0.0], [0.0, 1.0]]);
+    }
+    let a = huber(norm * scale) / (norm * scale);
+    let b = huber_slope(norm * scale);
+    let n = [r[0] / norm, r[1] / norm];
+    let d = |i: usize, j: usize| (b - a) * n[i] * n[j] + if i == j { a } else { 0.0 };
+    (
+        [a * r[0], a * r[1]],
+        [[d(0, 0), d(0, 1)], [d(1, 0), d(1, 1)]],
+    )
+}
+
+/// The residuals of one view of a key-frame ([`BlockRole`] says what else its block holds).
 pub(super) fn observation_residuals(
     pose: &Pose,
     lengths: &BoneLengths,
     stature: f64,
-    observations: &KeyframeObservations,
+    view: &ViewObservations,
+    role: BlockRole,
     out: &mut [f64],
 ) {
     let joints = pose.joint_positions(lengths);
-    let camera = &observations.camera;
+    let camera = &view.camera;
     out.fill(0.0);
-    for (i, observed) in observations.joints.iter().enumerate() {
+    for (i, observed) in view.joints.iter().enumerate() {
         let Some(observed) = observed else { continue };
         let p = camera.point_in_camera(&joints[i]);
         let z = p.z.max(0.05);
@@ -40,8 +79,17 @@ pub(super) fn observation_residuals(
         let v = camera.fy() * p.y / z + camera.principal_point.y;
         // In square pixels (x times the pixel aspect): the user clicks on the frame shown
         // at its true shape, so the click noise is the same across as down.
-        out[2 * i] = (u - observed.point_in_image.x) * camera.pixel_aspect / observed.sigma_px;
-        out[2 * i + 1] = (v - observed.point_in_image.y) / observed.sigma_px;
+        let r = [
+            (u - observed.point_in_image.x) * camera.pixel_aspect / observed.sigma_px,
+            (v - observed.point_in_image.y) / observed.sigma_px,
+        ];
+        let r = if role.robust {
+            robust_pixel_residual(r).0
+        } else {
+            r
+        };
+        out[2 * i] = r[0];
+        out[2 * i + 1] = r[1];
         // Depth hint against the parent joint, with a 2 cm margin.
         if let (Some(order), Some(bone)) = (observed.depth, Bone::ending_at(Joint::ALL[i])) {
             let parent = bone.joints().0;
@@ -53,6 +101,9 @@ pub(super) fn observation_residuals(
             };
             out[2 * Joint::COUNT + i] = HINT_WEIGHT * smooth_hinge(violation / HINT_MARGIN_M);
         }
+    }
+    if !role.floor {
+        return;
     }
     // No joint below the floor (1 cm scale).
     for (i, joint) in joints.iter().enumerate() {
@@ -106,7 +157,8 @@ pub(super) enum Globals {
 pub(super) fn observation_block(
     local: &[f64],
     globals: Globals,
-    observations: &KeyframeObservations,
+    view: &ViewObservations,
+    role: BlockRole,
     out: &mut [f64],
     jacobian: &mut [f64],
 ) {
@@ -120,7 +172,7 @@ pub(super) fn observation_block(
     };
     let pose_parameters = &local[pose_at..pose_at + POSE_PARAMETERS];
     let pose = pose_from_parameters(pose_parameters);
-    observation_residuals(&pose, &lengths, stature, observations, out);
+    observation_residuals(&pose, &lengths, stature, view, role, out);
     if jacobian.is_empty() {
         return;
     }
@@ -211,11 +263,11 @@ pub(super) fn observation_block(
     };
 
     let joints = pose.joint_positions(&lengths);
-    let camera = &observations.camera;
+    let camera = &view.camera;
     let rotation = camera.rotation.matrix();
     let row = |i: usize| -> Vector3<f64> { rotation.row(i).transpose() };
     let (row_x, row_y, row_z) = (row(0), row(1), row(2));
-    for (i, observed) in observations.joints.iter().enumerate() {
+    for (i, observed) in view.joints.iter().enumerate() {
         let Some(observed) = observed else { continue };
         let p = camera.point_in_camera(&joints[i]);
         let (z, z_free) = if p.z > 0.05 {
@@ -237,10 +289,23 @@ pub(super) fn observation_block(
         } else {
             (row_x * scale_u, row_y * scale_v)
         };
+        let chain = if role.robust {
+            let r = [
+                (camera.fx() * p.x / z + camera.principal_point.x - observed.point_in_image.x)
+                    * camera.pixel_aspect
+                    / observed.sigma_px,
+                (camera.fy() * p.y / z + camera.principal_point.y - observed.point_in_image.y)
+                    / observed.sigma_px,
+            ];
+            robust_pixel_residual(r).1
+        } else {
+            [[1.0, 0.0], [0.0, 1.0]]
+        };
         for parameter in 0..k {
             let d = d_of(i, parameter);
-            jacobian[(2 * i) * k + parameter] = du.dot(&d);
-            jacobian[(2 * i + 1) * k + parameter] = dv.dot(&d);
+            let (ju, jv) = (du.dot(&d), dv.dot(&d));
+            jacobian[(2 * i) * k + parameter] = chain[0][0] * ju + chain[0][1] * jv;
+            jacobian[(2 * i + 1) * k + parameter] = chain[1][0] * ju + chain[1][1] * jv;
         }
         if let (Some(order), Some(bone)) = (observed.depth, Bone::ending_at(Joint::ALL[i])) {
             let parent = bone.joints().0.index();
@@ -260,6 +325,9 @@ pub(super) fn observation_block(
                 }
             }
         }
+    }
+    if !role.floor {
+        return;
     }
     for (i, joint) in joints.iter().enumerate() {
         let slope = -smooth_hinge_slope(-joint.z / FLOOR_SCALE_M) / FLOOR_SCALE_M;
@@ -320,10 +388,23 @@ mod tests {
                 .iter()
                 .map(|g| g + rng.random_range(-0.1..0.1))
                 .collect();
-            for globals in [
+            let roles = [
+                BlockRole {
+                    floor: true,
+                    robust: false,
+                },
+                BlockRole {
+                    floor: false,
+                    robust: true,
+                },
+            ];
+            for (globals, role) in [
                 Globals::Free,
                 Globals::Fixed(lengths_from_parameters(&global), global[Bone::COUNT].exp()),
-            ] {
+            ]
+            .into_iter()
+            .flat_map(|g| roles.map(|r| (g, r)))
+            {
                 let mut local: Vec<f64> = match globals {
                     Globals::Free => global.clone(),
                     Globals::Fixed(..) => Vec::new(),
@@ -335,10 +416,12 @@ mod tests {
                 observation_block(
                     &local,
                     globals,
-                    &observations,
+                    &observations.main_view(),
+                    role,
                     &mut residuals,
                     &mut analytic,
                 );
+                let view = observations.main_view();
                 let mut plus = vec![0.0; m];
                 let mut minus = vec![0.0; m];
                 let mut numeric = vec![0.0; m * n];
@@ -346,9 +429,9 @@ mod tests {
                     let h = 1e-6 * local[j].abs().max(1.0);
                     let mut x = local.clone();
                     x[j] += h;
-                    observation_block(&x, globals, &observations, &mut plus, &mut []);
+                    observation_block(&x, globals, &view, role, &mut plus, &mut []);
                     x[j] -= 2.0 * h;
-                    observation_block(&x, globals, &observations, &mut minus, &mut []);
+                    observation_block(&x, globals, &view, role, &mut minus, &mut []);
                     for i in 0..m {
                         numeric[i * n + j] = (plus[i] - minus[i]) / (2.0 * h);
                     }
@@ -360,7 +443,7 @@ mod tests {
                     for j in 0..n {
                         assert!(
                             (a[j] - b[j]).abs() <= 1e-4 * scale,
-                            "pose {k}, {globals:?}, residual {i}, parameter {j}: {} against {}",
+                            "pose {k}, {globals:?}, {role:?}, residual {i}, parameter {j}: {} against {}",
                             a[j],
                             b[j]
                         );
