@@ -19,4 +19,5 @@ pub mod parallel;
 pub mod pose;
 pub mod project;
 pub mod render;
+pub mod scene;
 pub mod video;

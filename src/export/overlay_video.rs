@@ -12,8 +12,8 @@ use thiserror::Error;
 use crate::motion::Solution;
 use crate::project::{ClipInfo, Project};
 use crate::render::offscreen::{OffscreenRenderer, RenderError};
-use crate::render::overlay::{OverlayStyle, overlay_primitives};
 use crate::render::{ViewScene, ViewTransform};
+use crate::scene::{OverlayStyle, overlay_primitives};
 use crate::video::encoder::VideoEncoder;
 use crate::video::{VideoDecoder, VideoError};
 

@@ -35,6 +35,19 @@ impl ViewCameras {
     pub fn main_frame(&self, frame: u64, main_fps: f64) -> i64 {
         ((frame as f64 / self.clip.fps + self.time_offset_s) * main_fps).round() as i64
     }
+
+    /// The camera of this view's frame nearest to the first view's frame `main_frame`
+    /// (clamped to the view's clip).
+    pub fn camera_at(
+        &self,
+        main_frame: u64,
+        main_fps: f64,
+    ) -> Option<crate::geometry::PinholeCamera> {
+        let t = main_frame as f64 / main_fps - self.time_offset_s;
+        let frame = (t * self.clip.fps).round().max(0.0) as usize;
+        let last = self.cameras.len().checked_sub(1)?;
+        Some(self.cameras[frame.min(last)].camera)
+    }
 }
 
 /// Calibrates every view but the first: each from its own floor marks, in the world the

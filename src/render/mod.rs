@@ -8,8 +8,7 @@
 //! placed in its viewport by a [`ViewTransform`]: `viewport_px = image_px · scale + offset`.
 
 pub mod offscreen;
-pub mod overlay;
-pub mod scene;
+pub mod primitive;
 
 use std::collections::HashMap;
 use std::sync::Arc;
@@ -18,7 +17,7 @@ use eframe::wgpu;
 
 use crate::image::RgbaFrame;
 
-pub use scene::{Primitive, Shape};
+pub use primitive::{Primitive, Shape};
 
 /// Image pixels → viewport pixels: `(x · scale · pixel_aspect, y · scale) + offset`. The
 /// pixel aspect (width / height of a stored pixel, the video's sample aspect ratio) shows a
@@ -169,7 +168,7 @@ impl std::fmt::Debug for ViewRenderer {
 }
 
 const UNIFORM_BYTES: u64 = 32;
-const INSTANCE_BYTES: u64 = (scene::INSTANCE_FLOATS * 4) as u64;
+const INSTANCE_BYTES: u64 = (primitive::INSTANCE_FLOATS * 4) as u64;
 
 impl ViewRenderer {
     /// Builds the pipelines for a colour target of `format`.
@@ -421,7 +420,7 @@ impl ViewRenderer {
             }
         }
 
-        let data = scene::instance_data(&scene.primitives);
+        let data = primitive::instance_data(&scene.primitives);
         let needed = scene.primitives.len();
         if needed > view.capacity {
             view.capacity = needed.next_power_of_two();

@@ -1,6 +1,6 @@
 //! The 3D view: an orbiting virtual camera around the actors, showing the floor grid, the
-//! reference rectangles, every actor's skeleton of the current frame and the real camera's
-//! frustum. It is drawn by the same overlay pipeline as the video view: the world is
+//! reference rectangles, every actor's skeleton of the current frame and every view's
+//! camera frustum. It is drawn by the same overlay pipeline as the video view: the world is
 //! projected by the virtual camera into a virtual image the size of the viewport.
 
 use nalgebra::{Point2, Point3, Vector3};
@@ -11,7 +11,10 @@ use crate::motion::Solution;
 use crate::motion::cameras::reference_corners_on_floor;
 use crate::project::Project;
 use crate::render::Primitive;
-use crate::render::overlay::{FLOOR_COLOR, actor_color, project_segment};
+
+use super::colors::FLOOR_COLOR;
+use super::overlay::{project_segment, to_f32};
+use super::skeletons::skeletons_at;
 
 /// Where the 3D view looks from.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -73,7 +76,8 @@ impl Orbit {
 const GRID_COLOR: [f32; 4] = [0.55, 0.6, 0.65, 0.6];
 const FRUSTUM_COLOR: [f32; 4] = [0.95, 0.95, 0.95, 0.9];
 
-/// The 3D view's primitives for `frame`, in the viewport's pixels.
+/// The 3D view's primitives for `frame` (of the first view, at `main_fps`), in the
+/// viewport's pixels.
 pub fn view3d_primitives(
     orbit: &Orbit,
     size: [f64; 2],
@@ -81,6 +85,7 @@ pub fn view3d_primitives(
     solution: Option<&Solution>,
     frame: u64,
     image_size: [f64; 2],
+    main_fps: f64,
 ) -> Vec<Primitive> {
     let Some(view) = orbit.camera(size) else {
         return Vec::new();
@@ -142,42 +147,42 @@ pub fn view3d_primitives(
         }
     }
     if let Some(solution) = solution {
-        if let Some(camera) = solution.cameras.get(frame as usize).map(|c| c.camera) {
+        let mut frustum = |camera: &PinholeCamera, size: [f64; 2]| {
             let centre = camera.centre_in_world();
             let depth = 0.6;
             let corners = [
                 [0.0, 0.0],
-                [image_size[0], 0.0],
-                [image_size[0], image_size[1]],
-                [0.0, image_size[1]],
+                [size[0], 0.0],
+                [size[0], size[1]],
+                [0.0, size[1]],
             ]
-            .map(|c| {
-                let ray = camera.ray_in_world(&Point2::new(c[0], c[1]));
-                centre + ray * depth
-            });
+            .map(|c| centre + camera.ray_in_world(&Point2::new(c[0], c[1])) * depth);
             for k in 0..4 {
                 segment(centre, corners[k], 1.5, FRUSTUM_COLOR);
                 segment(corners[k], corners[(k + 1) % 4], 1.5, FRUSTUM_COLOR);
             }
+        };
+        if let Some(camera) = solution.cameras.get(frame as usize).map(|c| c.camera) {
+            frustum(&camera, image_size);
         }
-        for actor in &solution.actors {
-            let index = project
-                .actors
-                .iter()
-                .position(|a| a.id == actor.actor_id)
-                .unwrap_or(0);
-            let color = actor_color(project, index);
-            let Some(joints) = actor.joints(frame as usize) else {
-                continue;
-            };
-            for bone in Bone::ALL {
-                let (p, c) = bone.joints();
-                segment(joints[p.index()], joints[c.index()], 3.0, color);
+        for view in &solution.views {
+            if let Some(camera) = view.camera_at(frame, main_fps) {
+                frustum(
+                    &camera,
+                    [f64::from(view.clip.width), f64::from(view.clip.height)],
+                );
             }
-            for joint in joints {
-                if let Some(p) = view.project(&joint) {
-                    discs.push(Primitive::disc([p.x as f32, p.y as f32], 7.0, color));
-                }
+        }
+    }
+    for skeleton in skeletons_at(project, solution, frame) {
+        let joints = &skeleton.joints;
+        for bone in Bone::ALL {
+            let (p, c) = bone.joints();
+            segment(joints[p.index()], joints[c.index()], 3.0, skeleton.color);
+        }
+        for joint in joints {
+            if let Some(p) = view.project(joint) {
+                discs.push(Primitive::disc(to_f32(p), 7.0, skeleton.color));
             }
         }
     }

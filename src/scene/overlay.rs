@@ -3,59 +3,21 @@
 //! by where its value came from: a white ring where clicked (grey where occluded), a cyan
 //! centre where it follows a 2D track, smaller where it is only interpolated. The same
 //! primitives are drawn in the window and into the overlay video.
+//!
+//! Only the first view's key-frames are drawn over the first view's video.
 
 use nalgebra::Point3;
 
 use crate::body::{Bone, Joint};
 use crate::geometry::PinholeCamera;
-use crate::motion::{JointOrigin, PoseSource, Solution};
+use crate::motion::{JointOrigin, Solution};
 use crate::project::Project;
+use crate::render::Primitive;
 
-use super::Primitive;
-
-/// A distinct colour per actor (Sasha Trubetskoy's 20 distinct colours, the first ones).
-const PALETTE: [[f32; 3]; 8] = [
-    [0.902, 0.098, 0.294],
-    [0.235, 0.706, 0.294],
-    [0.0, 0.510, 0.784],
-    [0.961, 0.510, 0.188],
-    [0.569, 0.118, 0.706],
-    [0.275, 0.941, 0.941],
-    [0.941, 0.196, 0.902],
-    [0.824, 0.961, 0.235],
-];
-
-pub const FLOOR_COLOR: [f32; 4] = [1.0, 0.85, 0.1, 1.0];
-pub const GRID_COLOR: [f32; 4] = [1.0, 1.0, 1.0, 0.35];
-pub const CLICKED_COLOR: [f32; 4] = [1.0, 1.0, 1.0, 1.0];
-pub const OCCLUDED_COLOR: [f32; 4] = [0.6, 0.6, 0.6, 1.0];
-pub const TRACKED_COLOR: [f32; 4] = [0.3, 0.95, 1.0, 1.0];
-pub const HIGHLIGHT_COLOR: [f32; 4] = [1.0, 1.0, 0.0, 1.0];
-
-/// An actor's colour: its `color` field ("#rrggbb") or the palette's.
-pub fn actor_color(project: &Project, actor_index: usize) -> [f32; 4] {
-    let parsed = project
-        .actors
-        .get(actor_index)
-        .and_then(|a| a.color.as_deref())
-        .and_then(parse_hex_color);
-    let [r, g, b] = parsed.unwrap_or(PALETTE[actor_index % PALETTE.len()]);
-    [r, g, b, 1.0]
-}
-
-/// "#rrggbb" → RGB 0..1.
-pub fn parse_hex_color(text: &str) -> Option<[f32; 3]> {
-    let hex = text.strip_prefix('#')?;
-    if hex.len() != 6 || !hex.is_ascii() {
-        return None;
-    }
-    let channel = |i: usize| {
-        u8::from_str_radix(&hex[i..i + 2], 16)
-            .ok()
-            .map(|v| f32::from(v) / 255.0)
-    };
-    Some([channel(0)?, channel(2)?, channel(4)?])
-}
+use super::colors::{
+    CLICKED_COLOR, FLOOR_COLOR, GRID_COLOR, OCCLUDED_COLOR, TRACKED_COLOR, actor_color,
+};
+use super::skeletons::skeletons_at;
 
 /// What to draw and how.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -78,7 +40,7 @@ impl Default for OverlayStyle {
     }
 }
 
-fn to_f32(p: nalgebra::Point2<f64>) -> [f32; 2] {
+pub(super) fn to_f32(p: nalgebra::Point2<f64>) -> [f32; 2] {
     [p.x as f32, p.y as f32]
 }
 
@@ -117,7 +79,7 @@ pub fn overlay_primitives(
     style: &OverlayStyle,
 ) -> Vec<Primitive> {
     let mut out = Vec::new();
-    let keyframe = project.keyframes.iter().find(|k| k.frame == frame);
+    let keyframe = project.keyframe(frame);
     let camera = solution
         .and_then(|s| s.cameras.get(frame as usize))
         .map(|c| c.camera);
@@ -171,45 +133,27 @@ pub fn overlay_primitives(
     }
 
     // Each actor's skeleton.
-    if let (Some(solution), Some(camera)) = (solution, &camera) {
-        for actor in &solution.actors {
-            let index = project
-                .actors
-                .iter()
-                .position(|a| a.id == actor.actor_id)
-                .unwrap_or(0);
-            let color = actor_color(project, index);
-            let Some(joints) = actor.joints(frame as usize) else {
-                continue;
-            };
-            let interpolated = actor
-                .poses
-                .get(frame as usize)
-                .is_some_and(|(_, source)| *source == PoseSource::Inbetween);
+    if let Some(camera) = &camera {
+        for skeleton in skeletons_at(project, solution, frame) {
+            let joints = &skeleton.joints;
             for bone in Bone::ALL {
                 let (p, c) = bone.joints();
                 if let Some((a, b)) =
                     project_segment(camera, &joints[p.index()], &joints[c.index()])
                 {
-                    out.push(Primitive::line(a, b, style.bone_width_px, color));
+                    out.push(Primitive::line(a, b, style.bone_width_px, skeleton.color));
                 }
             }
-            let traces = actor.traces.get(frame as usize);
             for joint in Joint::ALL {
                 if let Some(p) = camera.project(&joints[joint.index()]) {
-                    // Without traces (no tracking), the pose's source says it.
-                    let origin = traces.map(|t| t[joint.index()].origin);
-                    let small = match origin {
-                        Some(origin) => origin == JointOrigin::Interpolated,
-                        None => interpolated,
-                    };
-                    let diameter = if small {
+                    let origin = skeleton.origin(joint);
+                    let diameter = if origin == JointOrigin::Interpolated {
                         0.7 * style.joint_diameter_px
                     } else {
                         style.joint_diameter_px
                     };
-                    out.push(Primitive::disc(to_f32(p), diameter, color));
-                    if origin == Some(JointOrigin::Tracked) {
+                    out.push(Primitive::disc(to_f32(p), diameter, skeleton.color));
+                    if origin == JointOrigin::Tracked {
                         out.push(Primitive::disc(
                             to_f32(p),
                             0.45 * style.joint_diameter_px,
@@ -245,18 +189,4 @@ pub fn overlay_primitives(
         }
     }
     out
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn hex_colours_parse_and_bad_ones_fall_back() {
-        assert_eq!(parse_hex_color("#ff0000"), Some([1.0, 0.0, 0.0]));
-        assert_eq!(parse_hex_color("ff0000"), None);
-        assert_eq!(parse_hex_color("#ff00"), None);
-        assert_eq!(parse_hex_color("#gg0000"), None);
-        assert_eq!(parse_hex_color("#ééé"), None);
-    }
 }
