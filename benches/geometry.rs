@@ -8,14 +8,14 @@ use rand::SeedableRng;
 use rand::rngs::SmallRng;
 use std::hint::black_box;
 
-use mocap_annotator::eval::calibration::{
-    corners_in_image, moving_shot, random_camera, rectangle_corners,
-};
 use mocap_annotator::geometry::calibration::{
     FloorView, Intrinsics, MovingCameraPriors, calibrate_moving, calibrate_single_view,
     calibrate_static,
 };
 use mocap_annotator::geometry::epnp::{PnpIntrinsics, solve_epnp, solve_pnp};
+use mocap_annotator_eval::calibration::{
+    corners_in_image, moving_shot, random_camera, rectangle_corners,
+};
 
 fn pnp_inputs() -> (Vec<Point3<f64>>, Vec<Point2<f64>>, PnpIntrinsics) {
     let world: Vec<Point3<f64>> = [

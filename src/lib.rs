@@ -10,7 +10,6 @@ pub mod atomic_write;
 pub mod body;
 pub mod bvh;
 pub mod ergonomics;
-pub mod eval;
 pub mod export;
 pub mod geometry;
 pub mod image;

@@ -206,10 +206,12 @@ impl AnnotatorApp {
 }
 
 pub(super) fn recent_files_path() -> Option<PathBuf> {
-    let base = std::env::var_os("XDG_CONFIG_HOME")
-        .map(PathBuf::from)
-        .or_else(|| std::env::var_os("HOME").map(|h| PathBuf::from(h).join(".config")))?;
-    Some(base.join("mocap-annotator").join("recent.txt"))
+    // $XDG_CONFIG_HOME or ~/.config on Linux, the platform's place elsewhere.
+    Some(
+        dirs::config_dir()?
+            .join("mocap-annotator")
+            .join("recent.txt"),
+    )
 }
 
 pub(super) fn load_recent() -> Vec<PathBuf> {

@@ -6,10 +6,9 @@
 //! after the last key-frame hold the nearest one; nothing is interpolated across a shot cut
 //! ([`super::shots`]).
 //!
-//! Cubic curves through the neighbouring key-frames were measured and not kept: the key-frame
-//! poses carry the fit's noise, which a Catmull–Rom spline amplifies between them (`eval --bvh
-//! --inbetweens`, 11 takes, panning camera: Hermite blends of every rotation 18.54° against
-//! 17.63° for slerp; a spline of the pelvis position alone 266 mm MPJPE against 261 mm).
+//! Not cubic curves through the neighbouring key-frames: the key-frame poses carry the fit's
+//! noise, which a Catmull–Rom spline amplifies between them (measured worse than slerp on
+//! `mocap-eval --bvh --inbetweens`; the README has the figures).
 
 use nalgebra::{Point3, Vector3};
 

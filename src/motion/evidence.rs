@@ -19,12 +19,10 @@ use super::network::{NetworkCalibration, NetworkEvidence, NetworkFrame};
 pub const CLICK_SIGMA_PX: f64 = 2.0;
 /// ... and as a share of the clicked body's extent in the image: where a joint's centre is
 /// within a limb is uncertain by about 1 % of the body (on the lab clip OpenPose's points
-/// lie 8-26 px from the 4-camera triangulation's on a 1000 px body). Trusting them to 2 px
-/// there made the fit bend the body in depth to follow their noise where the network's
-/// frames pull it elsewhere: key-frame MPJPE 180 mm at 2 px, 143 / 125 / 118 mm at 0.5 /
-/// 0.75 / 1 % (the lab's four cameras with the network). At 1 % the fit without the network
-/// went to the other mirror side on one key-frame of the demo when its pixels were squeezed
-/// to 64:45 (the same problem up to rounding): 0.75 % keeps it where it was.
+/// lie 8-26 px from the 4-camera triangulation's on a 1000 px body). Trusted to 2 px there,
+/// the fit bends the body in depth to follow their noise where the network's frames pull it
+/// elsewhere; 0.75 % rather than 1 % keeps the demo's fit on the same mirror side whether
+/// its pixels are square or squeezed (the README has the measurements).
 pub const CLICK_SIGMA_SHARE: f64 = 0.0075;
 /// ... and of one marked occluded (placed by guessing).
 pub const OCCLUDED_SIGMA_PX: f64 = 8.0;

@@ -3,7 +3,9 @@
 //!
 //! The JSON reader knows where a value of the wrong type is, but not in which field; the
 //! file up to that point is well-formed JSON, so a small scan that tracks the open objects
-//! and arrays recovers the path.
+//! and arrays recovers the path. Hand-written for a reason: `serde_path_to_error` loses the
+//! path inside any struct with a `#[serde(flatten)]` field (dtolnay/path-to-error#9, open),
+//! and every type of the project flattens its unknown fields to keep them on a round trip.
 
 /// One step of a field path.
 #[derive(Debug, Clone, PartialEq, Eq)]

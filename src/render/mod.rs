@@ -10,6 +10,7 @@
 pub mod offscreen;
 pub mod primitive;
 
+use glam::Vec2;
 use std::collections::HashMap;
 use std::sync::Arc;
 
@@ -76,13 +77,11 @@ impl ViewTransform {
     }
 
     pub fn image_to_viewport(&self, p: [f32; 2]) -> [f32; 2] {
-        let [sx, sy] = self.scales();
-        [p[0] * sx + self.offset[0], p[1] * sy + self.offset[1]]
+        (Vec2::from(p) * Vec2::from(self.scales()) + Vec2::from(self.offset)).into()
     }
 
     pub fn viewport_to_image(&self, p: [f32; 2]) -> [f32; 2] {
-        let [sx, sy] = self.scales();
-        [(p[0] - self.offset[0]) / sx, (p[1] - self.offset[1]) / sy]
+        ((Vec2::from(p) - Vec2::from(self.offset)) / Vec2::from(self.scales())).into()
     }
 
     /// Zooms by `factor` keeping the image point under `viewport_point` in place.

@@ -106,8 +106,7 @@ pub(super) fn try_mirrors(
     let (_, mut best_cost) = refine_keyframe(observation, global, pose, 0);
     // The trunk's mirrors first (the trunk is nearly planar, so its lean in depth is
     // the weakest part of the EPnP placement), kept only when they lower the cost by a
-    // clear margin: measured on the 11 BVH takes 274 -> 257 mm MPJPE, 18.1° -> 17.4°;
-    // without the margin 260 mm, but camera 2 of the lab clip went 174 -> 196 mm.
+    // clear margin: without it a flip that the noise favours by a hair is taken.
     for flipped in mirrored_trunk(pose, lengths, &observation.camera) {
         let (candidate, cost) = refine_keyframe(observation, global, &flipped, 10);
         if cost < best_cost - TRUNK_FLIP_MARGIN {
@@ -117,8 +116,7 @@ pub(super) fn try_mirrors(
         }
     }
     // Every bone, not only the guessed ones: after the bundle adjustment has moved the
-    // lengths, a side chosen by the limits or by continuity can be the wrong one too
-    // (measured: 173 -> 140 mm MPJPE on three CMU takes, at twice the time).
+    // lengths, a side chosen by the limits or by continuity can be the wrong one too.
     for &bone in &LIMB_BONES {
         let Some(flipped) = mirrored(pose, lengths, &observation.camera, bone) else {
             continue;

@@ -77,10 +77,8 @@ const SPINE_SIGMA_DEG: f64 = 30.0;
 
 /// The ankle's prior: the angle between the shank and the foot (ankle to the ball of the
 /// foot) near 90° (σ 15°). The foot is the shortest clicked segment after the hand and its
-/// depth is the least observed: without the prior its direction was 25° off on the 11 BVH
-/// takes, with it 20° (mean segment direction 17.39° -> 16.46°, the lab's 4 cameras 206.9
-/// -> 201.8 mm). The centre was chosen among 70°, 80°, 90° and 100° on both (the angle in
-/// the CMU takes has a median of 87-100°; 70° is the rest pose's, lab 217.6 mm).
+/// depth is the least observed, so it needs a prior more than any other bone; 90° is near
+/// the median of the motion capture takes (the README has the measurements).
 const ANKLE_NEUTRAL_DEG: f64 = 90.0;
 const ANKLE_SIGMA_DEG: f64 = 15.0;
 

@@ -36,8 +36,7 @@ pub(super) struct BlockRole {
 }
 
 /// Where a view's reprojection turns from quadratic to linear (in σ) where several views
-/// see a key-frame. The lab's four cameras, OpenPose's clicks: 35.2 mm at 3 σ, 34.7 at 2 σ,
-/// the same below.
+/// see a key-frame: a click two σ from the others' consensus starts to be outvoted.
 const VIEW_OUTLIER_K: f64 = 2.0;
 
 /// Huber's loss on the length of a 2D residual `r` (in σ): the residual whose square is
@@ -113,8 +112,8 @@ pub(super) fn observation_residuals(
     // that a jump, which the shared bone lengths place, may leave the floor.
     let ankle_height = ANKLE_HEIGHT_FRACTION * stature;
     // Ankles only: a toe's depth is ill-conditioned when the foot points at the camera, and
-    // pulling it down to the floor along its ray stretched the feet (measured on the lab
-    // clip: 422 -> 232 mm MPJPE); the toes are still kept above the floor.
+    // pulling it down to the floor along its ray stretches the feet; the toes are still kept
+    // above the floor.
     let heights = [
         joints[Joint::LeftAnkle.index()].z - ankle_height,
         joints[Joint::RightAnkle.index()].z - ankle_height,

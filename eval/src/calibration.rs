@@ -10,12 +10,12 @@ use rand::rngs::SmallRng;
 use rand::{Rng, SeedableRng};
 use rand_distr::{Distribution, Normal};
 
-use crate::geometry::PinholeCamera;
-use crate::geometry::calibration::{
+use mocap_annotator::geometry::PinholeCamera;
+use mocap_annotator::geometry::calibration::{
     FloorView, Intrinsics, MovingCameraPriors, calibrate_moving, calibrate_single_view,
     calibrate_static, closed_form_camera, focal_cramer_rao_std,
 };
-use crate::geometry::rotation::angle_between_deg;
+use mocap_annotator::geometry::rotation::angle_between_deg;
 
 pub const IMAGE_WIDTH: f64 = 1920.0;
 pub const IMAGE_HEIGHT: f64 = 1080.0;

@@ -4,7 +4,6 @@
 
 #![allow(clippy::unwrap_used, clippy::expect_used)] // test code: a failed unwrap is a failed test
 
-use mocap_annotator::eval::calibration::{moving_camera, rectangle_corners, static_camera};
 use mocap_annotator::geometry::PinholeCamera;
 use mocap_annotator::geometry::calibration::{
     FloorView, Intrinsics, MovingCameraPriors, calibrate_single_view, calibrate_static,
@@ -12,6 +11,7 @@ use mocap_annotator::geometry::calibration::{
 use mocap_annotator::geometry::epnp::{PnpIntrinsics, refine_pose, solve_epnp, solve_pnp};
 use mocap_annotator::geometry::homography::{apply_homography, estimate_homography};
 use mocap_annotator::geometry::rotation::angle_between_deg;
+use mocap_annotator_eval::calibration::{moving_camera, rectangle_corners, static_camera};
 use nalgebra::{Point2, Point3, Rotation3, Vector3};
 use proptest::prelude::*;
 

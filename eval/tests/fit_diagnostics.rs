@@ -4,8 +4,8 @@
 //! `MOCAP_DIAG_CAMERA` (static or panzoom) and `MOCAP_DIAG_VARIANTS` (a comma-separated subset).
 
 use mocap_annotator::body::fit::FitExperiment;
-use mocap_annotator::eval::body::{BodyEvalSettings, CameraMode};
-use mocap_annotator::eval::diagnose::{Diagnosis, VariantReport};
+use mocap_annotator_eval::body::{BodyEvalSettings, CameraMode};
+use mocap_annotator_eval::diagnose::{Diagnosis, VariantReport};
 
 fn print(take: &str, r: &VariantReport) {
     println!(
@@ -76,7 +76,7 @@ fn diagnose_the_fit() {
             .into_owned();
         let d = Diagnosis::new(&motion, &settings).unwrap();
         let mut reports = Vec::new();
-        let mut heights = mocap_annotator::eval::diagnose::contact_heights(&d);
+        let mut heights = mocap_annotator_eval::diagnose::contact_heights(&d);
         let q = |v: &mut Vec<f64>| {
             v.sort_by(f64::total_cmp);
             let n = v.len() - 1;
@@ -98,7 +98,7 @@ fn diagnose_the_fit() {
             (Bone::Trunk, Bone::Head),
             (Bone::LeftUpperArm, Bone::LeftForearm),
         ] {
-            let mut v = mocap_annotator::eval::diagnose::truth_angles(&d, a, b);
+            let mut v = mocap_annotator_eval::diagnose::truth_angles(&d, a, b);
             v.sort_by(f64::total_cmp);
             let n = v.len() - 1;
             println!(

@@ -8,9 +8,9 @@
 use nalgebra::Point3;
 
 use super::body::{BodyEvalReport, BodyEvalSettings, Errors, EvalError, body_scenario};
-use crate::body::Joint;
-use crate::motion::actors::interpolate_pose;
-use crate::motion::solve_project;
+use mocap_annotator::body::Joint;
+use mocap_annotator::motion::actors::interpolate_pose;
+use mocap_annotator::motion::solve_project;
 
 /// The figures of one take.
 #[derive(Debug, Clone, PartialEq)]
@@ -26,7 +26,7 @@ pub struct InbetweenEvalReport {
 
 /// Runs the experiment on one take.
 pub fn evaluate_inbetweens(
-    motion: &crate::bvh::BvhMotion,
+    motion: &mocap_annotator::bvh::BvhMotion,
     settings: &BodyEvalSettings,
 ) -> Result<InbetweenEvalReport, EvalError> {
     let scenario = body_scenario(motion, settings)?;
@@ -43,7 +43,7 @@ pub fn evaluate_inbetweens(
         (Some(&a), Some(&b)) if b > a => (a, b),
         _ => return Err(EvalError::TooShort),
     };
-    let keyed: Vec<(usize, crate::body::Pose)> = actor
+    let keyed: Vec<(usize, mocap_annotator::body::Pose)> = actor
         .fit
         .keyframes
         .iter()

@@ -6,16 +6,16 @@
 use nalgebra::Point3;
 
 use super::body::{BodyEvalSettings, BodyScenario, EvalError, body_scenario};
-use crate::body::fit::{
+use mocap_annotator::body::fit::{
     ActorFit, FitExperiment, FitSettings, KeyframeObservations, cost_breakdown, fit_actor_with,
     total_cost,
 };
-use crate::body::skeleton::{lengths_from_joints, pose_from_joints};
-use crate::body::{Bone, BoneLengths, Joint, Pose};
-use crate::bvh::BvhMotion;
-use crate::geometry::PinholeCamera;
-use crate::motion::actors::actor_observations;
-use crate::motion::cameras::solve_cameras;
+use mocap_annotator::body::skeleton::{lengths_from_joints, pose_from_joints};
+use mocap_annotator::body::{Bone, BoneLengths, Joint, Pose};
+use mocap_annotator::bvh::BvhMotion;
+use mocap_annotator::geometry::PinholeCamera;
+use mocap_annotator::motion::actors::actor_observations;
+use mocap_annotator::motion::cameras::solve_cameras;
 
 /// The figures of one variant of the fit.
 #[derive(Debug, Clone, PartialEq)]

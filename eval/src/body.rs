@@ -16,11 +16,11 @@ use rand::{Rng, SeedableRng};
 use rand_distr::{Distribution, Normal};
 use thiserror::Error;
 
-use crate::body::{Bone, Joint};
-use crate::bvh::{BvhMotion, SkeletonMapping};
-use crate::geometry::PinholeCamera;
-use crate::motion::solve_project;
-use crate::project::{
+use mocap_annotator::body::{Bone, Joint};
+use mocap_annotator::bvh::{BvhMotion, SkeletonMapping};
+use mocap_annotator::geometry::PinholeCamera;
+use mocap_annotator::motion::solve_project;
+use mocap_annotator::project::{
     Actor, ActorMarks, CameraMotion, ClipInfo, DepthHint, FloorMark, JointMark, Keyframe, Project,
     Reference,
 };
@@ -517,12 +517,12 @@ impl Errors {
                 .push(df.cross(&dt).norm().atan2(df.dot(&dt)).to_degrees());
         }
         if let (Some(af), Some(at)) = (
-            crate::body::posture::posture_angles(fitted),
-            crate::body::posture::posture_angles(truth),
+            mocap_annotator::body::posture::posture_angles(fitted),
+            mocap_annotator::body::posture::posture_angles(truth),
         ) {
             for ((name, f), (_, t)) in af.columns().into_iter().zip(at.columns()) {
                 if let (Some(f), Some(t)) = (f, t) {
-                    let d = crate::body::posture::angle_difference_deg(f, t).abs();
+                    let d = mocap_annotator::body::posture::angle_difference_deg(f, t).abs();
                     self.exported_angles.entry(name).or_default().push(d);
                 }
             }

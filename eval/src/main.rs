@@ -1,0 +1,245 @@
+//! `mocap-eval`: the accuracy experiments' tables (Markdown on stdout): the synthetic
+//! calibration experiment, and motion capture takes filmed by a synthetic camera and
+//! reconstructed (the key-frame fit, or every frame with `--inbetweens`).
+
+use std::path::{Path, PathBuf};
+use std::process::ExitCode;
+
+use anyhow::{Context, Result, bail};
+use clap::{Parser, ValueEnum};
+
+use mocap_annotator_eval::calibration::calibration_report;
+
+#[derive(Parser, Debug)]
+#[command(
+    name = "mocap-eval",
+    version,
+    about = "The accuracy experiments of mocap-annotator"
+)]
+struct EvalArgs {
+    /// The synthetic camera-calibration experiment.
+    #[arg(long)]
+    calibration: bool,
+    /// Motion capture takes (BVH) to film with a synthetic camera and reconstruct.
+    #[arg(long, value_name = "FILE.bvh", num_args = 1..)]
+    bvh: Vec<PathBuf>,
+    /// The synthetic camera of the BVH experiment.
+    #[arg(long, value_enum, default_value_t = EvalCamera::Static)]
+    camera: EvalCamera,
+    /// Give no depth hints.
+    #[arg(long)]
+    no_hints: bool,
+    /// Frames between key-frames (at 30 fps).
+    #[arg(long, default_value_t = 10)]
+    keyframe_step: usize,
+    /// Pixel noise of the clicked joints.
+    #[arg(long, default_value_t = 2.0)]
+    joint_noise: f64,
+    /// Measure the in-betweens too: errors over every frame, key-frames and in-betweens apart.
+    #[arg(long)]
+    inbetweens: bool,
+    /// Trials per set-up.
+    #[arg(long, default_value_t = 200)]
+    trials: usize,
+    /// Seed of the random scenes.
+    #[arg(long, default_value_t = 1)]
+    seed: u64,
+}
+
+#[derive(Copy, Clone, Debug, PartialEq, Eq, ValueEnum)]
+enum EvalCamera {
+    Static,
+    Panzoom,
+}
+
+fn main() -> ExitCode {
+    let args = EvalArgs::parse();
+    match eval(&args) {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(error) => {
+            let message = format!("{error:#}").replace('\n', " ");
+            eprintln!("mocap-eval: {message}");
+            ExitCode::FAILURE
+        }
+    }
+}
+
+fn eval(args: &EvalArgs) -> Result<()> {
+    if !args.bvh.is_empty() {
+        return eval_bvh(args);
+    }
+    if !args.calibration {
+        bail!("say which experiment to run: --calibration or --bvh FILE");
+    }
+    println!(
+        "| set-up | estimates | failures | focal median | focal max | rotation median | rotation max | focal > 4 % | focal median at the Cramér–Rao bound |"
+    );
+    println!("|---|---:|---:|---:|---:|---:|---:|---:|---:|");
+    for row in calibration_report(args.trials, args.seed) {
+        println!(
+            "| {} | {} | {} | {:.3} % | {:.2} % | {:.3}° | {:.3}° | {:.1} % | {} |",
+            row.label,
+            row.estimates,
+            row.failures,
+            row.focal_median_pct,
+            row.focal_max_pct,
+            row.rotation_median_deg,
+            row.rotation_max_deg,
+            100.0 * row.share_above_4_pct,
+            row.focal_bound_median_pct
+                .map_or("–".to_string(), |b| format!("{b:.3} %"))
+        );
+    }
+    Ok(())
+}
+
+fn eval_settings(args: &EvalArgs) -> mocap_annotator_eval::body::BodyEvalSettings {
+    use mocap_annotator_eval::body::{BodyEvalSettings, CameraMode};
+    BodyEvalSettings {
+        camera: match args.camera {
+            EvalCamera::Static => CameraMode::Static,
+            EvalCamera::Panzoom => CameraMode::PanZoom,
+        },
+        depth_hints: !args.no_hints,
+        keyframe_step: args.keyframe_step,
+        joint_noise_px: args.joint_noise,
+        seed: args.seed,
+        ..BodyEvalSettings::default()
+    }
+}
+
+fn read_bvh_take(path: &Path) -> Result<(String, mocap_annotator::bvh::BvhMotion)> {
+    let text = std::fs::read_to_string(path)
+        .with_context(|| format!("{}: cannot read", path.display()))?;
+    let motion =
+        mocap_annotator::bvh::parse_bvh(&text).with_context(|| format!("{}", path.display()))?;
+    let name = path
+        .file_stem()
+        .map(|s| s.to_string_lossy().into_owned())
+        .unwrap_or_default();
+    Ok((name, motion))
+}
+
+/// `eval --bvh ... --inbetweens`: direction and Table-1 errors over every frame.
+fn eval_inbetweens(
+    args: &EvalArgs,
+    settings: &mocap_annotator_eval::body::BodyEvalSettings,
+) -> Result<()> {
+    use mocap_annotator_eval::inbetween::evaluate_inbetweens;
+    println!(
+        "| take | key-frames | direction ° key-frames / in-betweens / all frames | Table-1 mean ° key-frames / in-betweens / all frames | in-betweens MPJPE / root-relative mm | linear interpolation: direction ° / Table-1 ° / MPJPE mm |"
+    );
+    println!("|---|---:|---:|---:|---:|---:|");
+    let mut rows = Vec::new();
+    for path in &args.bvh {
+        let (name, motion) = read_bvh_take(path)?;
+        match evaluate_inbetweens(&motion, settings) {
+            Ok(r) => {
+                println!(
+                    "| {name} | {} | {:.2} / {:.2} / {:.2} | {:.2} / {:.2} / {:.2} | {:.1} / {:.1} | {:.2} / {:.2} / {:.1} |",
+                    r.keyframes.keyframes,
+                    r.keyframes.segment_direction_deg,
+                    r.inbetweens.segment_direction_deg,
+                    r.all_frames.segment_direction_deg,
+                    r.keyframes.table1_mean_deg,
+                    r.inbetweens.table1_mean_deg,
+                    r.all_frames.table1_mean_deg,
+                    r.inbetweens.mpjpe_mm,
+                    r.inbetweens.root_relative_mpjpe_mm,
+                    r.linear_inbetweens.segment_direction_deg,
+                    r.linear_inbetweens.table1_mean_deg,
+                    r.linear_inbetweens.mpjpe_mm,
+                );
+                rows.push(r);
+            }
+            Err(error) => println!("| {name} | failed: {error} | | | | |"),
+        }
+    }
+    if !rows.is_empty() {
+        let n = rows.len() as f64;
+        let mean = |f: &dyn Fn(&mocap_annotator_eval::inbetween::InbetweenEvalReport) -> f64| {
+            rows.iter().map(f).sum::<f64>() / n
+        };
+        println!(
+            "| **mean** | | {:.2} / {:.2} / {:.2} | {:.2} / {:.2} / {:.2} | {:.1} / {:.1} | {:.2} / {:.2} / {:.1} |",
+            mean(&|r| r.keyframes.segment_direction_deg),
+            mean(&|r| r.inbetweens.segment_direction_deg),
+            mean(&|r| r.all_frames.segment_direction_deg),
+            mean(&|r| r.keyframes.table1_mean_deg),
+            mean(&|r| r.inbetweens.table1_mean_deg),
+            mean(&|r| r.all_frames.table1_mean_deg),
+            mean(&|r| r.inbetweens.mpjpe_mm),
+            mean(&|r| r.inbetweens.root_relative_mpjpe_mm),
+            mean(&|r| r.linear_inbetweens.segment_direction_deg),
+            mean(&|r| r.linear_inbetweens.table1_mean_deg),
+            mean(&|r| r.linear_inbetweens.mpjpe_mm),
+        );
+    }
+    Ok(())
+}
+
+fn eval_bvh(args: &EvalArgs) -> Result<()> {
+    use mocap_annotator_eval::body::evaluate_bvh;
+    let settings = eval_settings(args);
+    if args.inbetweens {
+        return eval_inbetweens(args, &settings);
+    }
+    println!(
+        "| take | key-frames | MPJPE mm | PA-MPJPE mm | root-relative mm | segment direction ° | Table-1 mean ° | exported angles ° (within 3°) | stature true / fitted m | fit s |"
+    );
+    println!("|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|");
+    let mut rows = Vec::new();
+    for path in &args.bvh {
+        let (name, motion) = read_bvh_take(path)?;
+        match evaluate_bvh(&motion, &settings) {
+            Ok(r) => {
+                println!(
+                    "| {name} | {} | {:.1} | {:.1} | {:.1} | {:.2} | {:.2} | {:.2} ({:.0} %) | {:.2} / {:.2} | {:.2} |",
+                    r.keyframes,
+                    r.mpjpe_mm,
+                    r.pa_mpjpe_mm,
+                    r.root_relative_mpjpe_mm,
+                    r.segment_direction_deg,
+                    r.table1_mean_deg,
+                    r.exported_angles_mean_deg,
+                    100.0 * r.exported_angles_within_3deg,
+                    r.stature_true_m,
+                    r.stature_fitted_m,
+                    r.fit_seconds
+                );
+                rows.push(r);
+            }
+            Err(error) => println!("| {name} | failed: {error} | | | | | | | | |"),
+        }
+    }
+    if rows.len() > 1 {
+        let mean = |f: &dyn Fn(&mocap_annotator_eval::body::BodyEvalReport) -> f64| {
+            rows.iter().map(f).sum::<f64>() / rows.len() as f64
+        };
+        println!(
+            "| **mean** | | {:.1} | {:.1} | {:.1} | {:.2} | {:.2} | {:.2} ({:.0} %) | | |",
+            mean(&|r| r.mpjpe_mm),
+            mean(&|r| r.pa_mpjpe_mm),
+            mean(&|r| r.root_relative_mpjpe_mm),
+            mean(&|r| r.segment_direction_deg),
+            mean(&|r| r.table1_mean_deg),
+            mean(&|r| r.exported_angles_mean_deg),
+            100.0 * mean(&|r| r.exported_angles_within_3deg)
+        );
+    }
+    if let Some(first) = rows.first() {
+        println!();
+        println!("Per segment (mean over the takes), vertical / horizontal angle error °:");
+        for name in first.segment_angles.keys() {
+            let v = rows.iter().map(|r| r.segment_angles[name].0).sum::<f64>() / rows.len() as f64;
+            let h = rows
+                .iter()
+                .map(|r| r.segment_angles[name].1)
+                .filter(|x| x.is_finite())
+                .sum::<f64>()
+                / rows.len() as f64;
+            println!("- {name}: {v:.2} / {h:.2}");
+        }
+    }
+    Ok(())
+}
