@@ -225,6 +225,21 @@ fn solve(args: &SolveArgs) -> Result<()> {
     )
     .with_context(|| format!("{}", args.project.display()))?;
     report_time_offsets(&project, &args.project, &solution, &clip);
+    for actor in &solution.actors {
+        for unreached in actor.unreached_placements(&project) {
+            eprintln!(
+                "mocap-annotator: warning: {}: key-frame {}: actor {:?}: {}.position_m {:?} \
+                 cannot be reached with the actor's bone lengths: the fit holds the joint \
+                 {:.3} m from it",
+                args.project.display(),
+                unreached.frame,
+                actor.actor_id,
+                unreached.joint.name(),
+                unreached.position_m,
+                unreached.distance_m
+            );
+        }
+    }
     let request = OutputRequest {
         cameras: args.cameras.clone(),
         joints: args.joints.clone(),

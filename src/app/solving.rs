@@ -126,10 +126,12 @@ pub(super) fn inbetween_quality_steps(solution: &Solution) -> Vec<Option<u8>> {
             let Some(trace) = actor.traces.get(frame) else {
                 continue;
             };
-            if trace
-                .iter()
-                .any(|t| matches!(t.origin, JointOrigin::Clicked | JointOrigin::Estimated))
-            {
+            if trace.iter().any(|t| {
+                matches!(
+                    t.origin,
+                    JointOrigin::Clicked | JointOrigin::Edited | JointOrigin::Estimated
+                )
+            }) {
                 return None;
             }
             let lost = trace

@@ -5,7 +5,7 @@
 //! (an actor id may hold commas, quotes or line breaks).
 
 use crate::body::Joint;
-use crate::motion::ActorSolution;
+use crate::motion::{ActorSolution, JointOrigin};
 
 /// The spec's columns.
 pub const HEADER: [&str; 8] = [
@@ -51,7 +51,9 @@ pub fn joints_csv(actors: &[ActorSolution], frame_count: u64, origins: bool) -> 
                 row.push(actor.actor_id.clone());
                 row.push(joint.name().to_owned());
                 row.extend([p.x, p.y, p.z].map(|v| format!("{v:.5}")));
-                row.push(source.name().to_owned());
+                // A joint the user placed in 3D is `edited` (the spec's third source).
+                let edited = trace.is_some_and(|t| t.origin == JointOrigin::Edited);
+                row.push(if edited { "edited" } else { source.name() }.to_owned());
                 row.push(
                     trace
                         .and_then(|t| t.reprojection_px)

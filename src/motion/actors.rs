@@ -52,7 +52,56 @@ pub struct ActorSolution {
     pub traces: Vec<[JointTrace; Joint::COUNT]>,
 }
 
+/// A joint placed in 3D that the fit could not bring within [`PLACED_REACH_M`] of where the
+/// user placed it (the actor's bones do not reach there).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct UnreachedPlacement {
+    pub frame: u64,
+    pub joint: Joint,
+    pub position_m: [f64; 3],
+    /// How far the fitted joint stays from it, metres.
+    pub distance_m: f64,
+}
+
+/// How near the fit keeps a joint placed in 3D (the spec's 2 cm).
+pub const PLACED_REACH_M: f64 = 0.02;
+
 impl ActorSolution {
+    /// The joints this actor's key-frames place in 3D (`position_m`) that the fit left more
+    /// than [`PLACED_REACH_M`] away.
+    pub fn unreached_placements(&self, project: &Project) -> Vec<UnreachedPlacement> {
+        let mut out = Vec::new();
+        for keyframe in project.keyframes.iter().filter(|k| k.is_main_view()) {
+            let Some(marks) = keyframe.actors.get(&self.actor_id) else {
+                continue;
+            };
+            let Some(fitted) = self
+                .fit
+                .keyframes
+                .iter()
+                .find(|k| k.frame == keyframe.frame)
+            else {
+                continue;
+            };
+            let joints = fitted.pose.joint_positions(&self.fit.lengths);
+            for (joint, mark) in marks.marked_joints() {
+                let Some(position_m) = mark.position_m else {
+                    continue;
+                };
+                let distance_m = (joints[joint.index()] - Point3::from(position_m)).norm();
+                if distance_m > PLACED_REACH_M {
+                    out.push(UnreachedPlacement {
+                        frame: keyframe.frame,
+                        joint,
+                        position_m,
+                        distance_m,
+                    });
+                }
+            }
+        }
+        out
+    }
+
     /// The joints of a frame in world coordinates.
     pub fn joints(&self, frame: usize) -> Option<[Point3<f64>; Joint::COUNT]> {
         self.poses

@@ -5,7 +5,7 @@
 //! that weigh less (`Evidence::Detections`). Each joint keeps where its 2D target came from,
 //! for the outputs' provenance.
 
-use nalgebra::Point2;
+use nalgebra::{Point2, Point3};
 
 use crate::body::Joint;
 use crate::body::fit::{DepthOrder, Evidence, JointObservation, KeyframeObservations};
@@ -97,7 +97,11 @@ pub fn actor_evidence(
                 }),
             });
             traces[joint.index()] = JointTrace {
-                origin: JointOrigin::Clicked,
+                origin: if mark.position_m.is_some() {
+                    JointOrigin::Edited
+                } else {
+                    JointOrigin::Clicked
+                },
                 confidence: 1.0,
                 reprojection_px: None,
                 target_px: Some(mark.px),
@@ -107,6 +111,9 @@ pub fn actor_evidence(
             continue;
         }
         let mut observations = KeyframeObservations::clicked(keyframe.frame, camera.camera, joints);
+        for (joint, mark) in marks.marked_joints() {
+            observations.placed[joint.index()] = mark.position_m.map(Point3::from);
+        }
         if let Some(joints) = detected.get(&keyframe.frame) {
             add_detected_joints(joints, &mut observations, &mut traces);
         }

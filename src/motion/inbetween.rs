@@ -52,6 +52,9 @@ use crate::project::Project;
 pub enum JointOrigin {
     /// Clicked by the user on this key-frame.
     Clicked,
+    /// Placed in 3D by the user on this key-frame (its `position_m`; its click, if any, stays
+    /// its 2D target).
+    Edited,
     /// On a key-frame, not clicked: estimated by the fit.
     Estimated,
     /// Between key-frames, fitted to a 2D track.
@@ -68,6 +71,7 @@ impl JointOrigin {
     pub const fn name(self) -> &'static str {
         match self {
             JointOrigin::Clicked => "clicked",
+            JointOrigin::Edited => "edited",
             JointOrigin::Estimated => "estimated",
             JointOrigin::Tracked => "tracked",
             JointOrigin::Proposed => "proposed",
@@ -158,18 +162,14 @@ fn keyframe_traces(
     frame: u64,
     reprojection_px: &[Option<f64>; Joint::COUNT],
 ) -> [JointTrace; Joint::COUNT] {
-    let marks = project
-        .keyframes
-        .iter()
-        .find(|k| k.frame == frame)
-        .and_then(|k| k.actors.get(actor_id));
+    let marks = project.keyframe(frame).and_then(|k| k.actors.get(actor_id));
     std::array::from_fn(|i| {
         let click = marks.and_then(|m| m.joints.get(Joint::ALL[i].name()));
         JointTrace {
-            origin: if click.is_some() {
-                JointOrigin::Clicked
-            } else {
-                JointOrigin::Estimated
+            origin: match click {
+                Some(mark) if mark.position_m.is_some() => JointOrigin::Edited,
+                Some(_) => JointOrigin::Clicked,
+                None => JointOrigin::Estimated,
             },
             confidence: if click.is_some() { 1.0 } else { 0.0 },
             reprojection_px: reprojection_px[i],
@@ -191,11 +191,7 @@ fn anchors(
     frame: u64,
     fitted_in_image: &[Option<Point2<f64>>; Joint::COUNT],
 ) -> [Option<Anchor>; Joint::COUNT] {
-    let marks = project
-        .keyframes
-        .iter()
-        .find(|k| k.frame == frame)
-        .and_then(|k| k.actors.get(actor_id));
+    let marks = project.keyframe(frame).and_then(|k| k.actors.get(actor_id));
     std::array::from_fn(|i| {
         match marks.and_then(|m| m.joints.get(Joint::ALL[i].name())) {
             Some(mark) => Some(Anchor {

@@ -309,6 +309,10 @@ pub struct JointMark {
     /// Whether this joint is nearer to or farther from the camera than its parent joint.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub depth: Option<DepthHint>,
+    /// Optional (spec "joints placed in 3D"): where the user placed the joint in the world,
+    /// metres; the fit keeps it there and `px` stays its 2D target.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub position_m: Option<[f64; 3]>,
     /// Fields this version does not know.
     #[serde(flatten)]
     pub extra: ExtraFields,
@@ -595,6 +599,7 @@ impl JointMark {
             px,
             occluded: false,
             depth: None,
+            position_m: None,
             extra: ExtraFields::new(),
         }
     }

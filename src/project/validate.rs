@@ -705,6 +705,11 @@ impl Checker<'_> {
             if let Some(problem) = self.image.implausible(mark.px) {
                 return Err(self.in_keyframe(frame, format!("{joint_field}.px"), problem));
             }
+            if let Some(position) = mark.position_m
+                && let Some(problem) = implausible_position(position)
+            {
+                return Err(self.in_keyframe(frame, format!("{joint_field}.position_m"), problem));
+            }
             if mark.depth.is_some() && joint.depth_parent(false).is_none() {
                 return Err(self.in_keyframe(
                     frame,
@@ -852,6 +857,24 @@ fn list(ids: &BTreeSet<&str>) -> String {
         let quoted: Vec<String> = ids.iter().map(|id| format!("{id:?}")).collect();
         format!("known: {}", quoted.join(", "))
     }
+}
+
+/// Farthest a joint placed in 3D may be from the world's origin, in metres.
+const MAX_POSITION_M: f64 = 10_000.0;
+
+/// What is wrong with a joint's `position_m`, if anything.
+fn implausible_position(position: [f64; 3]) -> Option<String> {
+    if position.iter().any(|v| !v.is_finite()) {
+        return Some(format!(
+            "{position:?} is not a point: every coordinate must be a finite number of metres"
+        ));
+    }
+    if position.iter().any(|v| v.abs() > MAX_POSITION_M) {
+        return Some(format!(
+            "{position:?} is more than {MAX_POSITION_M} m from the floor's origin: positions are in metres"
+        ));
+    }
+    None
 }
 
 #[cfg(test)]

@@ -46,6 +46,11 @@ fn add_keyframe_blocks<'a>(
         let role = BlockRole {
             floor: index == 0,
             robust,
+            placed: if index == 0 {
+                observations.placed
+            } else {
+                [None; Joint::COUNT]
+            },
         };
         problem.add_block_with_jacobian(
             indices.clone(),
@@ -182,7 +187,7 @@ pub fn cost_breakdown(
                     out[0] += sq(&r[..2 * Joint::COUNT]);
                     out[1] += sq(&r[2 * Joint::COUNT..3 * Joint::COUNT]);
                     out[2] += sq(&r[3 * Joint::COUNT..4 * Joint::COUNT]);
-                    out[3] += sq(&r[4 * Joint::COUNT..]);
+                    out[3] += sq(&r[4 * Joint::COUNT..=4 * Joint::COUNT]);
                 }
                 Term::Limits => out[4] += sq(&r),
                 Term::Spine => out[5] += sq(&r),

@@ -33,7 +33,7 @@ mod placement;
 mod priors;
 mod residuals;
 
-use nalgebra::{Point2, Vector3};
+use nalgebra::{Point2, Point3, Vector3};
 use thiserror::Error;
 
 use super::joint::Joint;
@@ -76,7 +76,14 @@ pub struct KeyframeObservations {
     pub evidence: Evidence,
     /// What the other cameras of the same instant saw (several views of one motion).
     pub others: Vec<ViewObservations>,
+    /// Where the user placed joints in 3D (spec "joints placed in 3D"), world metres; the
+    /// fit holds each there within [`PLACED_SIGMA_M`].
+    pub placed: [Option<Point3<f64>>; Joint::COUNT],
 }
+
+/// How far a joint placed in 3D may move in the fit (1 σ, metres): the spec keeps it within
+/// 2 cm.
+pub const PLACED_SIGMA_M: f64 = 0.004;
 
 /// What one camera saw of the actor at one instant.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -118,6 +125,7 @@ impl KeyframeObservations {
             prior: None,
             evidence: Evidence::Keyframe,
             others: Vec::new(),
+            placed: [None; Joint::COUNT],
         }
     }
 

@@ -4,13 +4,13 @@
 //! joint below the floor, and the lower ankle at its standing height (Huber-robust, so that
 //! a jump may leave the floor).
 
-use nalgebra::Vector3;
+use nalgebra::{Point3, Vector3};
 
 use super::parameters::{
     CHEST_ROTATION, GLOBAL_PARAMETERS, LN_STATURE, PELVIS_ROTATION, POSE_PARAMETERS,
     direction_offset, lengths_from_parameters, pose_from_parameters,
 };
-use super::{DepthOrder, ViewObservations};
+use super::{DepthOrder, PLACED_SIGMA_M, ViewObservations};
 use crate::body::robust::{HUBER_K, huber, huber_slope, smooth_hinge, smooth_hinge_slope};
 use crate::body::skeleton::ANKLE_HEIGHT_FRACTION;
 use crate::body::{Bone, BoneLengths, Joint, Pose};
@@ -19,11 +19,15 @@ use crate::geometry::rotation::rotation_from_vector;
 /// Residuals of one key-frame that depend on the pose and the lengths: reprojection (in
 /// σ units), depth hints, the floor and the foot contact.
 pub(super) const fn observation_residual_count() -> usize {
-    2 * Joint::COUNT + Joint::COUNT + Joint::COUNT + 1
+    2 * Joint::COUNT + Joint::COUNT + Joint::COUNT + 1 + PLACED_ROWS
 }
 
+/// The rows of the joints placed in 3D: three per joint, after the contact's.
+const PLACED_ROWS: usize = 3 * Joint::COUNT;
+const PLACED_ROW: usize = 4 * Joint::COUNT + 1;
+
 /// What one view's block of a key-frame holds besides its reprojections.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[derive(Debug, Clone, Copy, PartialEq)]
 pub(super) struct BlockRole {
     /// The floor and the contact (once per key-frame: its first view's block); else those
     /// rows are zero.
@@ -33,6 +37,9 @@ pub(super) struct BlockRole {
     /// occluded joint guessed) is outvoted rather than bending the pose. One view has no
     /// second sighting to tell an outlier by, and keeps the plain squares.
     pub robust: bool,
+    /// The joints the user placed in 3D, each held there within [`PLACED_SIGMA_M`] (the
+    /// first view's block; none in the others).
+    pub placed: [Option<Point3<f64>>; Joint::COUNT],
 }
 
 /// Where a view's reprojection turns from quadratic to linear (in σ) where several views
@@ -99,6 +106,12 @@ pub(super) fn observation_residuals(
                 DepthOrder::Farther => HINT_MARGIN_M - difference,
             };
             out[2 * Joint::COUNT + i] = HINT_WEIGHT * smooth_hinge(violation / HINT_MARGIN_M);
+        }
+    }
+    for (i, target) in role.placed.iter().enumerate() {
+        if let Some(target) = target {
+            let off = (joints[i] - target) / PLACED_SIGMA_M;
+            out[PLACED_ROW + 3 * i..PLACED_ROW + 3 * i + 3].copy_from_slice(off.as_slice());
         }
     }
     if !role.floor {
@@ -325,6 +338,16 @@ pub(super) fn observation_block(
             }
         }
     }
+    for (i, target) in role.placed.iter().enumerate() {
+        if target.is_some() {
+            for parameter in 0..k {
+                let d = d_of(i, parameter) / PLACED_SIGMA_M;
+                for axis in 0..3 {
+                    jacobian[(PLACED_ROW + 3 * i + axis) * k + parameter] = d[axis];
+                }
+            }
+        }
+    }
     if !role.floor {
         return;
     }
@@ -391,10 +414,16 @@ mod tests {
                 BlockRole {
                     floor: true,
                     robust: false,
+                    placed: std::array::from_fn(|i| {
+                        (i % 3 == 0).then(|| {
+                            truth.joint_positions(&lengths)[i] + Vector3::new(0.05, -0.02, 0.03)
+                        })
+                    }),
                 },
                 BlockRole {
                     floor: false,
                     robust: true,
+                    placed: [None; Joint::COUNT],
                 },
             ];
             for (globals, role) in [
