@@ -608,3 +608,92 @@ fn a_missing_video_is_offered_to_be_located() {
         Some("cam01.mp4")
     );
 }
+
+/// The paper's last step: a joint dragged in the 3D view becomes its `position_m` on the
+/// key-frame, on its click's line of sight, one undoable edit, and the next solve keeps it
+/// within 2 cm.
+#[test]
+fn a_joint_dragged_in_the_3d_view_is_kept_by_the_next_solve() {
+    let (corners, clicks) = clicked_points();
+    let joints: serde_json::Map<String, serde_json::Value> = clicks
+        .iter()
+        .map(|(j, px)| (j.name().to_owned(), serde_json::json!({ "px": px })))
+        .collect();
+    let project = serde_json::json!({
+        "format": "mocap-annotator-project",
+        "version": 1,
+        "video": { "path": null, "width": 1920, "height": 1080, "fps": 30.0, "frame_count": 60 },
+        "camera": { "motion": "static" },
+        "references": [ { "id": "floor", "width_m": 4.0, "length_m": 3.0 } ],
+        "actors": [ { "id": "actor1" } ],
+        "keyframes": [
+            { "frame": 0, "floor": [ { "reference": "floor", "corners_px": corners } ],
+              "actors": { "actor1": { "joints": joints.clone() } } },
+            { "frame": 30, "actors": { "actor1": { "joints": joints } } },
+        ],
+    });
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("drag3d.mocap.json");
+    std::fs::write(&path, serde_json::to_string_pretty(&project).unwrap()).unwrap();
+    let mut harness = harness_opening(&path);
+    harness.run_steps(3);
+    settle(&mut harness);
+    harness.state_mut().set_frame(0);
+    harness.run_steps(3);
+    let wrist = |h: &Harness<'_, AnnotatorApp>| {
+        h.state().solution().unwrap().actors[0].joints(0).unwrap()[Joint::LeftWrist.index()]
+    };
+    let before = wrist(&harness);
+    let ppp = harness.ctx.pixels_per_point();
+    let from = harness
+        .state()
+        .view_3d_point_on_screen(&before, ppp)
+        .expect("the 3D view was drawn");
+    let to = from + egui::vec2(35.0, -25.0);
+    harness.hover_at(from);
+    harness.step();
+    harness.drag_at(from);
+    harness.step();
+    for i in 1..=5 {
+        harness.hover_at(from + (to - from) * (i as f32 / 5.0));
+        harness.step();
+    }
+    harness.drop_at(to);
+    harness.step();
+    let placed = |h: &Harness<'_, AnnotatorApp>| {
+        actor_marks(&h.state().document().unwrap().project, 0, "actor1")
+            .unwrap()
+            .joints["left_wrist"]
+            .position_m
+    };
+    let position = placed(&harness).expect("the drag placed the wrist in 3D");
+    let position = Point3::from(position);
+    assert!(
+        (position - before).norm() > 0.05,
+        "moved {} m",
+        (position - before).norm()
+    );
+    settle(&mut harness);
+    let after = wrist(&harness);
+    assert!(
+        (after - position).norm() < 0.02,
+        "the solve left the wrist {} m from where it was dragged",
+        (after - position).norm()
+    );
+    // On its click's line of sight: it still projects onto the click.
+    let click = clicks
+        .iter()
+        .find(|(j, _)| *j == Joint::LeftWrist)
+        .unwrap()
+        .1;
+    let camera = harness.state().solution().unwrap().cameras[0].camera;
+    let seen = camera.project(&position).unwrap();
+    assert!(
+        (seen.x - click[0]).hypot(seen.y - click[1]) < 1.0,
+        "seen at {seen}"
+    );
+    // One undoable edit.
+    harness.key_press_modifiers(Modifiers::COMMAND, egui::Key::Z);
+    harness.run_steps(2);
+    assert_eq!(placed(&harness), None);
+}

@@ -142,6 +142,10 @@ pub struct AnnotatorApp {
     /// The video view's rectangle on screen in the last frame (points).
     pub last_viewport: Option<Rect>,
     orbit: Orbit,
+    /// The 3D view's rectangle on screen in the last frame (points).
+    last_view_3d: Option<Rect>,
+    /// A joint being dragged in the 3D view.
+    joint_drag_3d: Option<JointDrag3d>,
     /// The 3D view keeps the actors in its centre (until the user pans).
     orbit_follows: bool,
     solver: BackgroundSolver,
@@ -177,6 +181,15 @@ impl std::fmt::Debug for AnnotatorApp {
             .field("tool", &self.tool)
             .finish_non_exhaustive()
     }
+}
+
+/// A joint dragged in the 3D view: whose, and its depth in the 3D view's camera when the
+/// drag began (it moves in the plane of that depth before it is constrained).
+#[derive(Debug, Clone, PartialEq)]
+struct JointDrag3d {
+    actor: String,
+    joint: Joint,
+    depth_m: f64,
 }
 
 /// What a path prompt is for.
@@ -339,6 +352,8 @@ impl AnnotatorApp {
             view: None,
             last_viewport: None,
             orbit: Orbit::default(),
+            last_view_3d: None,
+            joint_drag_3d: None,
             orbit_follows: true,
             solver: BackgroundSolver::spawn(Box::new(move || notify_ctx.request_repaint())),
             solution: None,

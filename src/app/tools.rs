@@ -38,7 +38,9 @@ pub enum MarkRef {
 }
 
 fn keyframe_mut(project: &mut Project, frame: u64) -> &mut Keyframe {
-    if let Some(i) = project.keyframes.iter().position(|k| k.frame == frame) {
+    // The window edits the first view's key-frames (other views' are kept as they are).
+    let of_frame = |k: &Keyframe| k.frame == frame && k.is_main_view();
+    if let Some(i) = project.keyframes.iter().position(of_frame) {
         return &mut project.keyframes[i];
     }
     project.keyframes.push(Keyframe::new(frame));
@@ -46,14 +48,14 @@ fn keyframe_mut(project: &mut Project, frame: u64) -> &mut Keyframe {
     let i = project
         .keyframes
         .iter()
-        .position(|k| k.frame == frame)
+        .position(of_frame)
         .unwrap_or(project.keyframes.len() - 1);
     &mut project.keyframes[i]
 }
 
 /// Whether `frame` is a key-frame.
 pub fn is_keyframe(project: &Project, frame: u64) -> bool {
-    project.keyframes.iter().any(|k| k.frame == frame)
+    project.keyframe(frame).is_some()
 }
 
 /// Makes `frame` a key-frame (empty).
@@ -140,6 +142,24 @@ pub fn place_joint(project: &mut Project, frame: u64, actor: &str, joint: Joint,
     }
 }
 
+/// Places the joint in 3D (`position_m`) on the key-frame `frame`, where it is clicked;
+/// `None` clears the placement. False when the joint has no mark there.
+pub fn place_joint_in_3d(
+    project: &mut Project,
+    frame: u64,
+    actor: &str,
+    joint: Joint,
+    position_m: Option<[f64; 3]>,
+) -> bool {
+    match joint_mark_mut(project, frame, actor, joint) {
+        Some(mark) => {
+            mark.position_m = position_m;
+            true
+        }
+        None => false,
+    }
+}
+
 fn joint_mark_mut<'p>(
     project: &'p mut Project,
     frame: u64,
@@ -149,7 +169,7 @@ fn joint_mark_mut<'p>(
     project
         .keyframes
         .iter_mut()
-        .find(|k| k.frame == frame)?
+        .find(|k| k.frame == frame && k.is_main_view())?
         .actors
         .get_mut(actor)?
         .joints
