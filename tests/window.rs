@@ -697,3 +697,28 @@ fn a_joint_dragged_in_the_3d_view_is_kept_by_the_next_solve() {
     harness.run_steps(2);
     assert_eq!(placed(&harness), None);
 }
+
+/// The actor panel's stature and measured bone lengths are edits of the project (undoable).
+#[test]
+fn the_actor_panel_takes_the_stature_and_measured_bone_lengths() {
+    use egui_kittest::kittest::Queryable;
+    let mut harness = harness();
+    harness.run_steps(2);
+    harness.get_by_label("stature").click();
+    harness.run_steps(2);
+    let actor =
+        |h: &Harness<'_, AnnotatorApp>| h.state().document().unwrap().project.actors[0].clone();
+    assert_eq!(actor(&harness).height_m, Some(1.70));
+    harness.get_by_label("Measured bone lengths").click();
+    harness.run_steps(2);
+    harness.get_by_label("left_thigh").click();
+    harness.run_steps(2);
+    assert_eq!(
+        actor(&harness).bone_lengths_m.get("left_thigh"),
+        Some(&0.30)
+    );
+    harness.key_press_modifiers(Modifiers::COMMAND, egui::Key::Z);
+    harness.run_steps(2);
+    assert!(actor(&harness).bone_lengths_m.is_empty());
+    assert_eq!(actor(&harness).height_m, Some(1.70));
+}

@@ -117,6 +117,7 @@ impl AnnotatorApp {
                 self.actor = project.actors.len();
             }
         });
+        self.actor_measurements(ui, &project);
         // The small skeleton template: the joints in click order, the next one highlighted.
         if let Some(actor) = project.actors.get(self.actor) {
             let next = tools::next_joint_to_place(&project, self.frame, &actor.id);
@@ -177,5 +178,79 @@ impl AnnotatorApp {
             ui.separator();
             ui.colored_label(Color32::from_rgb(255, 120, 90), error);
         }
+    }
+
+    /// The selected actor's stature and the bone lengths the user measured (`height_m`,
+    /// `bone_lengths_m`): typed or dragged, each change one undoable edit that the solve
+    /// honours; a box unticked removes the value.
+    fn actor_measurements(&mut self, ui: &mut egui::Ui, project: &Project) {
+        let Some(actor) = project.actors.get(self.actor) else {
+            return;
+        };
+        let id = actor.id.clone();
+        let mut stature = actor.height_m;
+        ui.horizontal(|ui| {
+            let mut known = stature.is_some();
+            ui.checkbox(&mut known, "stature")
+                .on_hover_text("The actor's height, if known: the fit's bone lengths follow it");
+            let mut value = stature.unwrap_or(1.70);
+            let dragged = ui.add_enabled(
+                known,
+                egui::DragValue::new(&mut value)
+                    .range(0.5..=2.6)
+                    .speed(0.005)
+                    .fixed_decimals(3)
+                    .suffix(" m"),
+            );
+            stature = known.then_some(value);
+            if stature != actor.height_m {
+                let merge = dragged.dragged() && !dragged.drag_started();
+                self.apply_edit(EditScope::Everything, merge, |p| {
+                    if let Some(a) = p.actors.iter_mut().find(|a| a.id == id) {
+                        a.height_m = stature;
+                    }
+                });
+            }
+        });
+        egui::CollapsingHeader::new("Measured bone lengths")
+            .id_salt(("bone lengths", &actor.id))
+            .show(ui, |ui| {
+                egui::Grid::new("bone lengths")
+                    .num_columns(2)
+                    .show(ui, |ui| {
+                        for bone in crate::body::Bone::ALL {
+                            let written = actor.bone_lengths_m.get(bone.name()).copied();
+                            let mut known = written.is_some();
+                            ui.checkbox(&mut known, bone.name());
+                            let mut value = written.unwrap_or(0.30);
+                            let dragged = ui.add_enabled(
+                                known,
+                                egui::DragValue::new(&mut value)
+                                    .range(0.02..=1.0)
+                                    .speed(0.002)
+                                    .fixed_decimals(3)
+                                    .suffix(" m"),
+                            );
+                            ui.end_row();
+                            let wanted = known.then_some(value);
+                            if wanted != written {
+                                let merge = dragged.dragged() && !dragged.drag_started();
+                                let name = bone.name().to_owned();
+                                self.apply_edit(EditScope::Everything, merge, |p| {
+                                    if let Some(a) = p.actors.iter_mut().find(|a| a.id == id) {
+                                        match wanted {
+                                            Some(length) => {
+                                                a.bone_lengths_m.insert(name, length);
+                                            }
+                                            None => {
+                                                a.bone_lengths_m.remove(&name);
+                                            }
+                                        }
+                                    }
+                                });
+                            }
+                        }
+                    });
+            });
     }
 }
