@@ -142,6 +142,8 @@ pub struct AnnotatorApp {
     /// The video view's rectangle on screen in the last frame (points).
     pub last_viewport: Option<Rect>,
     orbit: Orbit,
+    /// The project as the newest solve request has it (shared with the solver thread).
+    requested_project: Option<Arc<Project>>,
     /// The 3D view's rectangle on screen in the last frame (points).
     last_view_3d: Option<Rect>,
     /// A joint being dragged in the 3D view.
@@ -352,6 +354,7 @@ impl AnnotatorApp {
             view: None,
             last_viewport: None,
             orbit: Orbit::default(),
+            requested_project: None,
             last_view_3d: None,
             joint_drag_3d: None,
             orbit_follows: true,

@@ -30,7 +30,7 @@ use super::document::EditScope;
 #[derive(Debug)]
 struct Request {
     generation: u64,
-    project: Project,
+    project: Arc<Project>,
     clip: ClipInfo,
     scope: EditScope,
     previous: Option<Arc<Solution>>,
@@ -125,7 +125,7 @@ impl BackgroundSolver {
     /// generation.
     pub fn request(
         &mut self,
-        project: &Project,
+        project: Arc<Project>,
         clip: ClipInfo,
         scope: EditScope,
         previous: Option<Arc<Solution>>,
@@ -137,7 +137,7 @@ impl BackgroundSolver {
         if let Some(requests) = &self.requests {
             let _ = requests.send(Request {
                 generation,
-                project: project.clone(),
+                project,
                 clip,
                 scope,
                 previous,

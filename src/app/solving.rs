@@ -21,8 +21,12 @@ impl AnnotatorApp {
                 })
             })
             .map(|v| v.path.clone());
+        // One copy of the project per request, shared by the solver thread and the frames
+        // that wait for its answer (the late overlay), rather than one per frame.
+        let project = Arc::new(doc.project.clone());
+        self.requested_project = Some(Arc::clone(&project));
         self.solver
-            .request(&doc.project, clip, scope, self.solution.clone(), video);
+            .request(project, clip, scope, self.solution.clone(), video);
     }
 
     /// Takes the solver's answers that have arrived.

@@ -126,11 +126,13 @@ impl AnnotatorApp {
         // While the newest edit has no answer yet, the frame may draw the one that arrives
         // while it is being drawn.
         let wanted = self.solver.wanted();
-        let late =
-            (self.answered_generation != wanted && self.solver.is_busy()).then(|| LateOverlay {
+        let late = (self.answered_generation != wanted && self.solver.is_busy())
+            .then_some(())
+            .and(self.requested_project.clone())
+            .map(|project| LateOverlay {
                 answer: self.solver.latest_answer(),
                 generation: wanted,
-                project: Arc::new(doc.project.clone()),
+                project,
                 frame: self.frame,
                 extras: scene.primitives[solution_primitives..].to_vec(),
                 drawn: Arc::clone(&self.late_drawn),
