@@ -60,7 +60,9 @@ fn an_edit_resolves_only_the_spans_of_its_keyframe() {
         .unwrap();
     let marks = keyframe.actors.get_mut(&actor_id).unwrap();
     let wrist = marks.joints.get_mut("right_wrist").unwrap();
-    wrist.px[0] += 6.0;
+    if let Some(px) = wrist.px.as_mut() {
+        px[0] += 6.0;
+    }
     let edited = refit_edited_keyframe(&project, &solution, 50, &actor_id).unwrap();
 
     let old = &solution.actors[0];
@@ -135,7 +137,13 @@ fn a_track_cache_tracks_again_only_the_spans_an_edit_touched() {
         .find(|k| k.frame == 50)
         .unwrap();
     let marks = keyframe.actors.values_mut().next().unwrap();
-    marks.joints.get_mut("left_wrist").unwrap().px[0] += 3.0;
+    marks
+        .joints
+        .get_mut("left_wrist")
+        .unwrap()
+        .px
+        .as_mut()
+        .unwrap()[0] += 3.0;
     let (_, edited_stats) = tracked(&project, &mut cache);
     assert_eq!(edited_stats.spans_from_cache, 8, "{edited_stats:?}");
     assert_eq!(edited_stats.frames_decoded, 21, "{edited_stats:?}");

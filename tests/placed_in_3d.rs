@@ -183,3 +183,33 @@ fn an_unreachable_position_is_reported_and_an_absurd_one_refused() {
     );
     assert!(!joints.exists());
 }
+
+#[test]
+fn a_joint_placed_without_a_click_is_kept_and_one_with_neither_is_refused() {
+    let scratch = tempfile::TempDir::new().unwrap();
+    let lengths = BoneLengths::for_stature(1.75);
+    let truth = pose(1, &lengths).joint_positions(&lengths)[Joint::LeftWrist.index()];
+    let mut document = project(&[(10, Joint::LeftWrist, [truth.x, truth.y, truth.z])]);
+    let wrist = &mut document["keyframes"][1]["actors"]["a"]["joints"]["left_wrist"];
+    wrist.as_object_mut().unwrap().remove("px");
+    let (output, csv_path) = solve(scratch.path(), "unclicked", &document);
+    let stderr = String::from_utf8_lossy(&output.stderr);
+    assert!(output.status.success(), "{stderr}");
+    let (p, source) = fitted(&csv_path, 10, Joint::LeftWrist);
+    assert!((p - truth).norm() < 0.02, "{} m off", (p - truth).norm());
+    assert_eq!(source, "edited");
+
+    wrist_without_anything(&mut document);
+    let (output, _) = solve(scratch.path(), "neither", &document);
+    let stderr = String::from_utf8_lossy(&output.stderr);
+    assert_eq!(output.status.code(), Some(1), "{stderr}");
+    assert!(
+        stderr.contains("key-frame 10") && stderr.contains("left_wrist.px: missing"),
+        "{stderr}"
+    );
+}
+
+fn wrist_without_anything(document: &mut Value) {
+    let wrist = &mut document["keyframes"][1]["actors"]["a"]["joints"]["left_wrist"];
+    wrist.as_object_mut().unwrap().remove("position_m");
+}

@@ -158,7 +158,7 @@ fn annotate_solve_drag_undo_redo_save_and_reopen() {
         let marks = actor_marks(project, 0, "actor1").unwrap();
         assert_eq!(marks.joints.len(), 14);
         for (joint, px) in &clicks {
-            let got = marks.joints[joint.name()].px;
+            let got = marks.joints[joint.name()].px.unwrap();
             assert!(
                 (got[0] - px[0]).abs() < 1.5 && (got[1] - px[1]).abs() < 1.5,
                 "{joint:?}"
@@ -217,6 +217,7 @@ fn annotate_solve_drag_undo_redo_save_and_reopen() {
             .unwrap()
             .joints["left_wrist"]
             .px
+            .unwrap()
     };
     let after_drag = moved(&harness);
     assert!(

@@ -133,7 +133,7 @@ pub fn place_joint(project: &mut Project, frame: u64, actor: &str, joint: Joint,
     let keyframe = keyframe_mut(project, frame);
     let marks = keyframe.actors.entry(actor.to_string()).or_default();
     match marks.joints.get_mut(joint.name()) {
-        Some(mark) => mark.px = px,
+        Some(mark) => mark.px = Some(px),
         None => {
             marks
                 .joints
@@ -250,9 +250,9 @@ pub fn nearest_mark(
     };
     for (actor, marks) in &keyframe.actors {
         for (name, mark) in &marks.joints {
-            if let Some(joint) = Joint::from_name(name) {
+            if let (Some(joint), Some(px)) = (Joint::from_name(name), mark.px) {
                 consider(
-                    distance(mark.px),
+                    distance(px),
                     MarkRef::Joint {
                         actor: actor.clone(),
                         joint,
@@ -321,7 +321,7 @@ mod tests {
         // Moving keeps the flags.
         place_joint(&mut p, 0, "a", Joint::LeftElbow, [5.0, 6.0]);
         assert!(mark(&p, Joint::LeftElbow).occluded);
-        assert_eq!(mark(&p, Joint::LeftElbow).px, [5.0, 6.0]);
+        assert_eq!(mark(&p, Joint::LeftElbow).px, Some([5.0, 6.0]));
     }
 
     #[test]
@@ -332,7 +332,7 @@ mod tests {
         assert!(copy_previous_pose(&mut p, 20, "a"));
         assert_eq!(
             actor_marks(&p, 20, "a").unwrap().joints["head"].px,
-            [100.0, 50.0]
+            Some([100.0, 50.0])
         );
         set_floor(
             &mut p,

@@ -78,14 +78,25 @@ pub fn actor_evidence(
         let mut joints = [None; Joint::COUNT];
         let mut traces = [JointTrace::ESTIMATED; Joint::COUNT];
         let clicked: Vec<Point2<f64>> = marks
-            .marked_joints()
-            .map(|(_, m)| Point2::new(m.px[0], m.px[1]))
+            .clicked_joints()
+            .map(|(_, _, px)| Point2::new(px[0], px[1]))
             .collect();
         let extent = extent_in_square_pixels(&clicked, camera.camera.pixel_aspect);
         let click_sigma = CLICK_SIGMA_PX.max(CLICK_SIGMA_SHARE * extent);
         for (joint, mark) in marks.marked_joints() {
+            traces[joint.index()] = JointTrace {
+                origin: if mark.position_m.is_some() {
+                    JointOrigin::Edited
+                } else {
+                    JointOrigin::Clicked
+                },
+                confidence: 1.0,
+                reprojection_px: None,
+                target_px: mark.px,
+            };
+            let Some(px) = mark.px else { continue };
             joints[joint.index()] = Some(JointObservation {
-                point_in_image: Point2::new(mark.px[0], mark.px[1]),
+                point_in_image: Point2::new(px[0], px[1]),
                 sigma_px: if mark.occluded {
                     OCCLUDED_SIGMA_PX.max(4.0 * click_sigma)
                 } else {
@@ -96,18 +107,9 @@ pub fn actor_evidence(
                     DepthHint::Farther => DepthOrder::Farther,
                 }),
             });
-            traces[joint.index()] = JointTrace {
-                origin: if mark.position_m.is_some() {
-                    JointOrigin::Edited
-                } else {
-                    JointOrigin::Clicked
-                },
-                confidence: 1.0,
-                reprojection_px: None,
-                target_px: Some(mark.px),
-            };
         }
-        if joints.iter().all(Option::is_none) {
+        let placed = marks.marked_joints().any(|(_, m)| m.position_m.is_some());
+        if joints.iter().all(Option::is_none) && !placed {
             continue;
         }
         let mut observations = KeyframeObservations::clicked(keyframe.frame, camera.camera, joints);
@@ -257,9 +259,9 @@ fn calibration_of<'a>(
             let marks = keyframe.actors.get(actor_id)?;
             let network = network_frame(keyframe.frame)?;
             let mut clicks = [None; Joint::COUNT];
-            for (joint, mark) in marks.marked_joints() {
+            for (joint, mark, px) in marks.clicked_joints() {
                 if !mark.occluded {
-                    clicks[joint.index()] = Some(Point2::new(mark.px[0], mark.px[1]));
+                    clicks[joint.index()] = Some(Point2::new(px[0], px[1]));
                 }
             }
             Some((clicks, network))

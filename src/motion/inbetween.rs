@@ -173,7 +173,7 @@ fn keyframe_traces(
             },
             confidence: if click.is_some() { 1.0 } else { 0.0 },
             reprojection_px: reprojection_px[i],
-            target_px: click.map(|mark| mark.px),
+            target_px: click.and_then(|mark| mark.px),
         }
     })
 }
@@ -193,9 +193,12 @@ fn anchors(
 ) -> [Option<Anchor>; Joint::COUNT] {
     let marks = project.keyframe(frame).and_then(|k| k.actors.get(actor_id));
     std::array::from_fn(|i| {
-        match marks.and_then(|m| m.joints.get(Joint::ALL[i].name())) {
-            Some(mark) => Some(Anchor {
-                point_in_image: Point2::new(mark.px[0], mark.px[1]),
+        match marks
+            .and_then(|m| m.joints.get(Joint::ALL[i].name()))
+            .and_then(|m| Some((m, m.px?)))
+        {
+            Some((mark, px)) => Some(Anchor {
+                point_in_image: Point2::new(px[0], px[1]),
                 trackable: !mark.occluded,
             }),
             // Not clicked: the fitted joint is a start, but not one to trust the texture of.

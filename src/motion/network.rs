@@ -305,8 +305,8 @@ fn clicked_points(
 ) -> [Option<Point2<f64>>; Joint::COUNT] {
     let mut points = [None; Joint::COUNT];
     if let Some(marks) = project.keyframe(frame).and_then(|k| k.actors.get(actor_id)) {
-        for (joint, mark) in marks.marked_joints() {
-            points[joint.index()] = Some(Point2::new(mark.px[0], mark.px[1]));
+        for (joint, _, px) in marks.clicked_joints() {
+            points[joint.index()] = Some(Point2::new(px[0], px[1]));
         }
     }
     points

@@ -277,7 +277,7 @@ fn offset_check(
         .iter()
         .filter_map(|k| {
             let marks = k.actors.get(&actor.actor_id)?;
-            let joints: Vec<_> = marks.marked_joints().map(|(j, m)| (j, m.px)).collect();
+            let joints: Vec<_> = marks.clicked_joints().map(|(j, _, px)| (j, px)).collect();
             (!joints.is_empty()).then_some((k.frame, joints))
         })
         .collect();

@@ -378,8 +378,8 @@ pub fn detections_for_actor(
         .filter_map(|k| {
             let marks = k.actors.get(actor_id)?;
             let mut points = [None; Joint::COUNT];
-            for (joint, mark) in marks.marked_joints() {
-                points[joint.index()] = Some(Point2::new(mark.px[0], mark.px[1]));
+            for (joint, _, px) in marks.clicked_joints() {
+                points[joint.index()] = Some(Point2::new(px[0], px[1]));
             }
             Some((k.frame, points))
         })

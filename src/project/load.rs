@@ -321,7 +321,7 @@ mod tests {
         let keyframe = project.keyframe(0).unwrap();
         assert_eq!(keyframe.floor[0].corners_px[1], [1320.0, 655.5]);
         let marks = &keyframe.actors["p1"];
-        assert_eq!(marks.joints["head"].px, [1012.0, 310.5]);
+        assert_eq!(marks.joints["head"].px, Some([1012.0, 310.5]));
         assert!(!marks.joints["head"].occluded);
         assert_eq!(marks.joints["head"].depth, None);
         let elbow = &marks.joints["left_elbow"];
@@ -417,7 +417,7 @@ mod tests {
         let tiny = SPEC_EXAMPLE.replace("[1012.0, 310.5]", "[1e-999, 310.5]");
         assert_eq!(
             parse(&tiny).unwrap().keyframes[0].actors["p1"].joints["head"].px,
-            [0.0, 310.5]
+            Some([0.0, 310.5])
         );
     }
 

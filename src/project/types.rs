@@ -301,8 +301,10 @@ pub struct ActorMarks {
 /// One clicked joint (`keyframes[].actors{id}.joints{name}`).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct JointMark {
-    /// Position in image pixels.
-    pub px: [f64; 2],
+    /// Position in image pixels. Optional only where the joint is placed in 3D
+    /// (`position_m`): a joint the user placed without clicking it.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub px: Option<[f64; 2]>,
     /// The user placed it by guessing, so it weighs less.
     #[serde(default, skip_serializing_if = "is_false")]
     pub occluded: bool,
@@ -590,13 +592,19 @@ impl ActorMarks {
             .iter()
             .filter_map(|&joint| self.joint(joint).map(|mark| (joint, mark)))
     }
+
+    /// The clicked joints (those with a `px`) and where, in the skeleton's order.
+    pub fn clicked_joints(&self) -> impl Iterator<Item = (Joint, &JointMark, [f64; 2])> + '_ {
+        self.marked_joints()
+            .filter_map(|(joint, mark)| Some((joint, mark, mark.px?)))
+    }
 }
 
 impl JointMark {
     /// A plain mark at `px`: not occluded, no depth hint.
     pub fn at(px: [f64; 2]) -> JointMark {
         JointMark {
-            px,
+            px: Some(px),
             occluded: false,
             depth: None,
             position_m: None,
@@ -782,7 +790,9 @@ mod tests {
             .collect();
         assert_eq!(marked, [Joint::RightKnee, Joint::Head]);
         assert_eq!(
-            keyframe.actors["a"].joint(Joint::Head).map(|mark| mark.px),
+            keyframe.actors["a"]
+                .joint(Joint::Head)
+                .and_then(|mark| mark.px),
             Some([500.0, 100.0])
         );
         assert!(project.keyframe(13).is_none());

@@ -702,8 +702,20 @@ impl Checker<'_> {
                     ),
                 ));
             };
-            if let Some(problem) = self.image.implausible(mark.px) {
-                return Err(self.in_keyframe(frame, format!("{joint_field}.px"), problem));
+            match mark.px {
+                Some(px) => {
+                    if let Some(problem) = self.image.implausible(px) {
+                        return Err(self.in_keyframe(frame, format!("{joint_field}.px"), problem));
+                    }
+                }
+                None if mark.position_m.is_none() => {
+                    return Err(self.in_keyframe(
+                        frame,
+                        format!("{joint_field}.px"),
+                        "missing: a joint is clicked (px) or placed in 3D (position_m)".to_owned(),
+                    ));
+                }
+                None => {}
             }
             if let Some(position) = mark.position_m
                 && let Some(problem) = implausible_position(position)

@@ -171,7 +171,8 @@ pub fn overlay_primitives(
             let index = project.actors.iter().position(|a| &a.id == id).unwrap_or(0);
             let color = actor_color(project, index);
             for mark in marks.joints.values() {
-                let centre = [mark.px[0] as f32, mark.px[1] as f32];
+                let Some(px) = mark.px else { continue };
+                let centre = [px[0] as f32, px[1] as f32];
                 let ring = if mark.occluded {
                     OCCLUDED_COLOR
                 } else {

@@ -97,11 +97,12 @@ impl AnnotatorApp {
             }
         }
         if let Some(MarkRef::Joint { actor, joint }) = &self.selected
-            && let Some(m) = tools::actor_marks(&doc.project, self.frame, actor)
+            && let Some(px) = tools::actor_marks(&doc.project, self.frame, actor)
                 .and_then(|m| m.joints.get(joint.name()))
+                .and_then(|m| m.px)
         {
             primitives.push(Primitive::ring(
-                [m.px[0] as f32, m.px[1] as f32],
+                [px[0] as f32, px[1] as f32],
                 24.0,
                 crate::scene::colors::HIGHLIGHT_COLOR,
             ));

@@ -203,25 +203,28 @@ impl AnnotatorApp {
             };
             parent + direction * length
         } else {
-            let Some(mark) = doc
+            let click = doc
                 .project
                 .keyframe(frame)
                 .and_then(|k| k.actors.get(&drag.actor))
                 .and_then(|m| m.joint(drag.joint))
-            else {
-                return;
-            };
-            let Some(camera) = solution.cameras.get(frame as usize).map(|c| c.camera) else {
-                return;
-            };
-            let centre = camera.centre_in_world();
-            let Some(sight) = camera
-                .ray_in_world(&nalgebra::Point2::new(mark.px[0], mark.px[1]))
-                .try_normalize(1e-12)
-            else {
-                return;
-            };
-            centre + sight * (dragged - centre).dot(&sight).max(0.1)
+                .and_then(|m| m.px);
+            let camera = solution.cameras.get(frame as usize).map(|c| c.camera);
+            match (click, camera) {
+                // On its click's line of sight: the click stays its 2D target.
+                (Some(px), Some(camera)) => {
+                    let centre = camera.centre_in_world();
+                    let Some(sight) = camera
+                        .ray_in_world(&nalgebra::Point2::new(px[0], px[1]))
+                        .try_normalize(1e-12)
+                    else {
+                        return;
+                    };
+                    centre + sight * (dragged - centre).dot(&sight).max(0.1)
+                }
+                // A joint placed without a click moves freely in the view's plane.
+                _ => dragged,
+            }
         };
         if !placed.coords.iter().all(|v| v.is_finite()) {
             return;

@@ -620,7 +620,7 @@ fn non_finite_numbers_of_a_project_built_in_memory() {
     if let Some(marks) = project.keyframes[0].actors.get_mut("worker")
         && let Some(mark) = marks.joints.get_mut("neck")
     {
-        mark.px[1] = f64::INFINITY;
+        mark.px = Some([100.0, f64::INFINITY]);
     }
     let error = validate_project(&project, file).unwrap_err();
     assert_error(
