@@ -76,6 +76,7 @@ pub fn actor_evidence(
             continue;
         };
         let mut joints = [None; Joint::COUNT];
+        let mut placed = [None; Joint::COUNT];
         let mut traces = [JointTrace::ESTIMATED; Joint::COUNT];
         let clicked: Vec<Point2<f64>> = marks
             .clicked_joints()
@@ -94,6 +95,7 @@ pub fn actor_evidence(
                 reprojection_px: None,
                 target_px: mark.px,
             };
+            placed[joint.index()] = mark.position_m.map(Point3::from);
             let Some(px) = mark.px else { continue };
             joints[joint.index()] = Some(JointObservation {
                 point_in_image: Point2::new(px[0], px[1]),
@@ -108,14 +110,11 @@ pub fn actor_evidence(
                 }),
             });
         }
-        let placed = marks.marked_joints().any(|(_, m)| m.position_m.is_some());
-        if joints.iter().all(Option::is_none) && !placed {
+        if joints.iter().all(Option::is_none) && placed.iter().all(Option::is_none) {
             continue;
         }
         let mut observations = KeyframeObservations::clicked(keyframe.frame, camera.camera, joints);
-        for (joint, mark) in marks.marked_joints() {
-            observations.placed[joint.index()] = mark.position_m.map(Point3::from);
-        }
+        observations.placed = placed;
         if let Some(joints) = detected.get(&keyframe.frame) {
             add_detected_joints(joints, &mut observations, &mut traces);
         }

@@ -65,10 +65,7 @@ impl AnnotatorApp {
             }
         }
         let Some(doc) = &self.doc else { return };
-        let physical = [
-            f64::from(rect.width() * ppp),
-            f64::from(rect.height() * ppp),
-        ];
+        let physical = viewport_px(rect, ppp);
         let image = self.clip.map_or([1920.0, 1080.0], |c| {
             [f64::from(c.width), f64::from(c.height)]
         });
@@ -112,11 +109,7 @@ impl AnnotatorApp {
     /// Where a world point is drawn in the 3D view, in screen points (its last drawing).
     pub fn view_3d_point_on_screen(&self, point: &nalgebra::Point3<f64>, ppp: f32) -> Option<Pos2> {
         let rect = self.last_view_3d?;
-        let size = [
-            f64::from(rect.width() * ppp),
-            f64::from(rect.height() * ppp),
-        ];
-        let p = self.orbit.camera(size)?.project(point)?;
+        let p = self.orbit.camera(viewport_px(rect, ppp))?.project(point)?;
         Some(rect.min + Vec2::new(p.x as f32, p.y as f32) / ppp)
     }
 
@@ -125,11 +118,7 @@ impl AnnotatorApp {
     fn joint_at_3d(&self, rect: Rect, ppp: f32, at: Pos2) -> Option<JointDrag3d> {
         let (doc, solution) = (self.doc.as_ref()?, self.solution.as_ref()?);
         let keyframe = doc.project.keyframe(self.frame)?;
-        let size = [
-            f64::from(rect.width() * ppp),
-            f64::from(rect.height() * ppp),
-        ];
-        let view = self.orbit.camera(size)?;
+        let view = self.orbit.camera(viewport_px(rect, ppp))?;
         let mut best: Option<(f32, JointDrag3d)> = None;
         for actor in &solution.actors {
             let (Some(marks), Some(joints)) = (
@@ -168,11 +157,7 @@ impl AnnotatorApp {
         let (Some(doc), Some(solution)) = (self.doc.as_ref(), self.solution.as_ref()) else {
             return;
         };
-        let size = [
-            f64::from(rect.width() * ppp),
-            f64::from(rect.height() * ppp),
-        ];
-        let Some(view) = self.orbit.camera(size) else {
+        let Some(view) = self.orbit.camera(viewport_px(rect, ppp)) else {
             return;
         };
         let pixel = (at - rect.min) * ppp;
@@ -242,4 +227,12 @@ impl AnnotatorApp {
             },
         );
     }
+}
+
+/// The 3D view's size in physical pixels: its virtual camera's image.
+fn viewport_px(rect: Rect, ppp: f32) -> [f64; 2] {
+    [
+        f64::from(rect.width() * ppp),
+        f64::from(rect.height() * ppp),
+    ]
 }
