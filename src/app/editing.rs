@@ -102,16 +102,31 @@ impl AnnotatorApp {
             .map(|r| r.id.clone())
     }
 
-    /// A click of the active tool at an image point.
+    /// What an edit of an actor's joints on a frame of a view touched: that key-frame alone
+    /// on the first view (re-fitted quickly), everything on another.
+    pub(super) fn joints_scope(at: ViewFrame<'_>, actor: &str) -> EditScope {
+        if at.is_main_view() {
+            EditScope::Joints {
+                frame: at.frame,
+                actor: actor.to_owned(),
+            }
+        } else {
+            EditScope::Everything
+        }
+    }
+
+    /// A click of the active tool at an image point of the view in front.
     pub fn click_at_image(&mut self, px: [f64; 2], pick_radius_px: f64) {
-        let frame = self.frame;
         let aspect = self.pixel_aspect();
+        let Some((view, frame)) = self.edit_target() else {
+            return;
+        };
+        let at = ViewFrame::new(&view, frame);
         let Some(doc) = &self.doc else { return };
         match self.tool {
             // A click selects the nearest mark (dragging moves marks with every tool).
             Tool::Select => {
-                self.selected =
-                    tools::nearest_mark(&doc.project, frame, px, pick_radius_px, aspect);
+                self.selected = tools::nearest_mark(&doc.project, at, px, pick_radius_px, aspect);
             }
             Tool::Floor => {
                 let Some(reference) = self.reference_id() else {
@@ -123,25 +138,24 @@ impl AnnotatorApp {
                     let corners = [c[0], c[1], c[2], c[3]];
                     self.pending_corners.clear();
                     self.apply_edit(EditScope::Cameras, false, |p| {
-                        tools::set_floor(p, frame, &reference, corners);
+                        tools::set_floor(p, at, &reference, corners);
                     });
-                    self.status = format!("Floor '{reference}' marked on frame {frame}.");
+                    self.status = if at.is_main_view() {
+                        format!("Floor '{reference}' marked on frame {frame}.")
+                    } else {
+                        format!("Floor '{reference}' marked on frame {frame} of view {view:?}.")
+                    };
                 }
             }
             Tool::Joints => {
                 let Some(actor) = self.actor_id() else { return };
-                let Some(joint) = tools::next_joint_to_place(&doc.project, frame, &actor) else {
+                let Some(joint) = tools::next_joint_to_place(&doc.project, at, &actor) else {
                     self.status = "Every joint of this actor is marked on this frame.".into();
                     return;
                 };
-                self.apply_edit(
-                    EditScope::Joints {
-                        frame,
-                        actor: actor.clone(),
-                    },
-                    false,
-                    |p| tools::place_joint(p, frame, &actor, joint, px),
-                );
+                self.apply_edit(Self::joints_scope(at, &actor), false, |p| {
+                    tools::place_joint(p, at, &actor, joint, px)
+                });
                 self.selected = Some(MarkRef::Joint { actor, joint });
             }
         }
@@ -149,22 +163,20 @@ impl AnnotatorApp {
 
     /// Drags a mark to an image point (`merge`: continuing the same drag).
     pub fn drag_mark_to(&mut self, mark: &MarkRef, px: [f64; 2], merge: bool) {
-        let frame = self.frame;
+        let Some((view, frame)) = self.edit_target() else {
+            return;
+        };
+        let at = ViewFrame::new(&view, frame);
         match mark.clone() {
             MarkRef::Corner { reference, index } => {
                 self.apply_edit(EditScope::Cameras, merge, |p| {
-                    tools::move_corner(p, frame, &reference, index, px);
+                    tools::move_corner(p, at, &reference, index, px);
                 });
             }
             MarkRef::Joint { actor, joint } => {
-                self.apply_edit(
-                    EditScope::Joints {
-                        frame,
-                        actor: actor.clone(),
-                    },
-                    merge,
-                    |p| tools::place_joint(p, frame, &actor, joint, px),
-                );
+                self.apply_edit(Self::joints_scope(at, &actor), merge, |p| {
+                    tools::place_joint(p, at, &actor, joint, px)
+                });
             }
         }
     }
@@ -176,79 +188,81 @@ impl AnnotatorApp {
         }
     }
 
+    /// Edits the selected joint's mark on the frame of the view in front.
+    fn edit_selected_joint(&mut self, change: fn(&mut Project, ViewFrame<'_>, &str, Joint)) {
+        let Some((actor, joint)) = self.selected_joint() else {
+            return;
+        };
+        let Some((view, frame)) = self.edit_target() else {
+            return;
+        };
+        let at = ViewFrame::new(&view, frame);
+        self.apply_edit(Self::joints_scope(at, &actor), false, |p| {
+            change(p, at, &actor, joint)
+        });
+    }
+
     pub fn toggle_selected_occluded(&mut self) {
-        let frame = self.frame;
-        if let Some((actor, joint)) = self.selected_joint() {
-            let scope = EditScope::Joints {
-                frame,
-                actor: actor.clone(),
-            };
-            self.apply_edit(scope, false, |p| {
-                tools::toggle_occluded(p, frame, &actor, joint)
-            });
-        }
+        self.edit_selected_joint(|p, at, actor, joint| tools::toggle_occluded(p, at, actor, joint));
     }
 
     pub fn flip_selected_depth(&mut self) {
-        let frame = self.frame;
-        if let Some((actor, joint)) = self.selected_joint() {
-            let scope = EditScope::Joints {
-                frame,
-                actor: actor.clone(),
-            };
-            self.apply_edit(scope, false, |p| {
-                tools::cycle_depth(p, frame, &actor, joint)
-            });
-        }
+        self.edit_selected_joint(|p, at, actor, joint| tools::cycle_depth(p, at, actor, joint));
     }
 
     pub fn delete_selected(&mut self) {
-        let frame = self.frame;
-        match self.selected.take() {
-            Some(MarkRef::Joint { actor, joint }) => {
-                let scope = EditScope::Joints {
-                    frame,
-                    actor: actor.clone(),
-                };
-                self.apply_edit(scope, false, |p| {
-                    tools::delete_joint(p, frame, &actor, joint)
+        match self.selected.clone() {
+            Some(MarkRef::Joint { .. }) => {
+                self.edit_selected_joint(|p, at, actor, joint| {
+                    tools::delete_joint(p, at, actor, joint)
                 });
+                self.selected = None;
             }
             Some(MarkRef::Corner { reference, .. }) => {
+                let Some((view, frame)) = self.edit_target() else {
+                    return;
+                };
+                let at = ViewFrame::new(&view, frame);
                 self.apply_edit(EditScope::Cameras, false, |p| {
-                    tools::remove_floor(p, frame, &reference);
+                    tools::remove_floor(p, at, &reference);
                 });
+                self.selected = None;
             }
             None => {}
         }
     }
 
     pub fn toggle_keyframe(&mut self) {
-        let frame = self.frame;
-        let Some(doc) = &self.doc else { return };
-        if tools::is_keyframe(&doc.project, frame) {
-            self.apply_edit(EditScope::Everything, false, |p| {
-                tools::remove_keyframe(p, frame)
-            });
-            self.status = format!("Frame {frame} is no longer a key-frame.");
+        let Some((view, frame)) = self.edit_target() else {
+            return;
+        };
+        let at = ViewFrame::new(&view, frame);
+        let of_view = if at.is_main_view() {
+            String::new()
         } else {
+            format!(" of view {view:?}")
+        };
+        let Some(doc) = &self.doc else { return };
+        if tools::is_keyframe(&doc.project, at) {
             self.apply_edit(EditScope::Everything, false, |p| {
-                tools::add_keyframe(p, frame)
+                tools::remove_keyframe(p, at)
             });
-            self.status = format!("Frame {frame} is a key-frame.");
+            self.status = format!("Frame {frame}{of_view} is no longer a key-frame.");
+        } else {
+            self.apply_edit(EditScope::Everything, false, |p| tools::add_keyframe(p, at));
+            self.status = format!("Frame {frame}{of_view} is a key-frame.");
         }
     }
 
     pub fn copy_previous_pose(&mut self) {
-        let frame = self.frame;
         let Some(actor) = self.actor_id() else { return };
-        let mut copied = false;
-        let scope = EditScope::Joints {
-            frame,
-            actor: actor.clone(),
+        let Some((view, frame)) = self.edit_target() else {
+            return;
         };
-        self.apply_edit(scope, false, |p| {
-            copied = tools::copy_previous_pose(p, frame, &actor)
+        let at = ViewFrame::new(&view, frame);
+        let mut copied = false;
+        self.apply_edit(Self::joints_scope(at, &actor), false, |p| {
+            copied = tools::copy_previous_pose(p, at, &actor)
         });
         self.status = if copied {
             format!("Copied {actor}'s marks from the previous key-frame.")
@@ -257,11 +271,29 @@ impl AnnotatorApp {
         };
     }
 
+    /// Goes to the previous or next key-frame of the view in front (on the first view's
+    /// clock).
     pub(super) fn jump_keyframe(&mut self, forward: bool) {
         let Some(doc) = &self.doc else { return };
-        let (previous, next) = tools::neighbouring_keyframes(&doc.project, self.frame);
+        let view = self.front_view.clone();
+        let (previous, next) = match (self.front_frame(), self.front_clock()) {
+            (Some(frame), _) => {
+                tools::neighbouring_keyframes(&doc.project, ViewFrame::new(&view, frame))
+            }
+            // Before the view's first frame or after its last: its first or last key-frame.
+            (None, Some(clock)) => {
+                let frames = doc.project.keyframes.iter().filter(|k| k.view_id() == view);
+                if clock.main_frame(0) > self.frame as i64 {
+                    (None, frames.map(|k| k.frame).min())
+                } else {
+                    (frames.map(|k| k.frame).max(), None)
+                }
+            }
+            (None, None) => (None, None),
+        };
         if let Some(f) = if forward { next } else { previous } {
-            self.set_frame(f);
+            let main = self.main_frame_of_front(f);
+            self.set_frame(main);
         }
     }
 }

@@ -58,6 +58,12 @@ impl AnnotatorApp {
         self.doc = Some(doc);
         self.clip = clip;
         self.video = None;
+        self.front_view = MAIN_VIEW.into();
+        self.offset_check = None;
+        self.offset_findings.clear();
+        self.view_probe = None;
+        self.main_video = None;
+        self.probe_view_clips();
         self.frame = 0;
         self.playback = None;
         self.selected = None;
@@ -71,7 +77,17 @@ impl AnnotatorApp {
         self.request_solve(EditScope::Everything);
     }
 
+    /// Opens the first view's video.
     pub(super) fn start_video(&mut self, path: &Path) {
+        self.start_view_video(MAIN_VIEW, path);
+    }
+
+    /// Opens a view's video in the video view (the window decodes the view in front).
+    pub(super) fn start_view_video(&mut self, view: &str, path: &Path) {
+        if view == MAIN_VIEW && self.main_video.as_ref().is_none_or(|(p, _)| p != path) {
+            // Another video: tracked in once it has opened.
+            self.main_video = None;
+        }
         let ctx = self.egui_ctx.clone();
         let fps = self.clip.map_or(25.0, |c| c.fps);
         let options = match &self.doc {
@@ -85,6 +101,7 @@ impl AnnotatorApp {
             Box::new(move || ctx.request_repaint()),
         );
         self.video = Some(VideoState {
+            view: view.to_owned(),
             path: path.to_path_buf(),
             field_rate: options.field_rate,
             service,
@@ -115,6 +132,7 @@ impl AnnotatorApp {
 
     /// Points the project at its video found elsewhere (an undoable edit: relative to the
     /// project's folder when it is inside it), and opens it.
+    /// Points the view in front at another video file (one undoable edit) and opens it.
     pub fn relocate_video(&mut self, video: &Path) {
         if !video.exists() {
             self.status = format!("{}: no such file", video.display());
@@ -132,12 +150,21 @@ impl AnnotatorApp {
             .unwrap_or(video)
             .to_string_lossy()
             .into_owned();
+        let view = self.front_view.clone();
         self.apply_edit(EditScope::Everything, false, |p| {
-            if let Some(v) = p.video.as_mut() {
+            let video = if view == MAIN_VIEW {
+                p.video.as_mut()
+            } else {
+                p.views
+                    .iter_mut()
+                    .find(|v| v.id == view)
+                    .map(|v| v.video.get_or_insert_with(Default::default))
+            };
+            if let Some(v) = video {
                 v.path = Some(written);
             }
         });
-        self.start_video(video);
+        self.start_view_video(&view, video);
         self.status = format!("The video is now {}", video.display());
     }
 

@@ -26,6 +26,7 @@ mod solving;
 mod stats;
 pub mod tools;
 mod video_state;
+mod views;
 
 use playback::{NORMAL_SPEED, Playback, PlaybackStep, SPEEDS, describe_speed};
 use std::collections::BTreeSet;
@@ -42,7 +43,8 @@ use crate::export::write_file_atomic;
 use crate::geometry::calibration::CalibrationError;
 use crate::motion::shots::Shots;
 use crate::motion::{JointOrigin, Solution, SolveError};
-use crate::project::{Actor, ClipInfo, Project, Reference, save_project};
+use crate::project::types::MAIN_VIEW;
+use crate::project::{Actor, ClipInfo, Project, Reference, ViewClock, ViewFrame, save_project};
 use crate::render::{Primitive, ViewRenderer, ViewScene, ViewTransform};
 use crate::scene::{Orbit, OverlayStyle, actor_color, overlay_primitives, view3d_primitives};
 use crate::video::cache::DEFAULT_CACHE_BYTES;
@@ -79,6 +81,8 @@ pub enum Tool {
 /// Where the window's frame comes from.
 #[derive(Debug)]
 struct VideoState {
+    /// The view whose video it is.
+    view: String,
     path: PathBuf,
     /// Opened at field rate (the project's `video.field_rate` when it was opened).
     field_rate: bool,
@@ -131,6 +135,16 @@ pub struct AnnotatorApp {
     /// The generation a frame drew early (see [`LateOverlay`]) and that frame's number.
     late_drawn: Arc<Mutex<Option<(u64, u64)>>>,
     tool: Tool,
+    /// The view in front: its video in the video view, the tools working on it.
+    front_view: String,
+    /// A check of the other views' time offsets under way, and the last one's findings.
+    offset_check: Option<BackgroundJob<Vec<crate::motion::views::OffsetCheck>>>,
+    offset_findings: Vec<crate::motion::views::OffsetCheck>,
+    /// The first view's video once it has opened, and its size and length (the in-betweens
+    /// are tracked in it when they match the project's).
+    main_video: Option<(PathBuf, (u32, u32, u64))>,
+    /// The views' clips being read from their videos.
+    view_probe: Option<BackgroundJob<views::ProbedClips>>,
     actor: usize,
     reference: usize,
     selected: Option<MarkRef>,
@@ -200,6 +214,8 @@ enum PromptKind {
     Open,
     /// Where the project's video is, when it cannot be opened where the project says.
     LocateVideo,
+    /// Another view's video (File > Add view…).
+    AddView,
     SaveAs,
     Export(ExportKind),
 }
@@ -254,7 +270,10 @@ struct LateOverlay {
     /// The generation whose answer is awaited.
     generation: u64,
     project: Arc<Project>,
+    /// The view shown and its frame; the first view's frame of the same instant.
+    view: String,
     frame: u64,
+    main_frame: u64,
     /// What the view draws over the solution (the floor tool's preview, the selection).
     extras: Vec<Primitive>,
     /// Where the frame that draws an answer early writes its generation and frame number.
@@ -273,7 +292,8 @@ impl LateOverlay {
         let mut primitives = overlay_primitives(
             &self.project,
             Some(&solution),
-            self.frame,
+            ViewFrame::new(&self.view, self.frame),
+            self.main_frame,
             &OverlayStyle::default(),
         );
         primitives.extend_from_slice(&self.extras);
@@ -346,6 +366,11 @@ impl AnnotatorApp {
             answered_generation: 0,
             late_drawn: Arc::new(Mutex::new(None)),
             tool: Tool::Floor,
+            front_view: MAIN_VIEW.into(),
+            offset_check: None,
+            offset_findings: Vec::new(),
+            view_probe: None,
+            main_video: None,
             actor: 0,
             reference: 0,
             selected: None,
@@ -494,6 +519,10 @@ pub const SHORTCUTS: &[(&str, &str)] = &[
     ("Esc", "cancel the floor corners being placed"),
     ("wheel / middle-drag", "zoom about the cursor / pan"),
     ("0", "fit the frame in the view"),
+    (
+        "1 … 9",
+        "the view in front: the first view, the second… (File > Add view…)",
+    ),
     ("F1  ?", "this help"),
 ];
 
@@ -548,6 +577,7 @@ impl eframe::App for AnnotatorApp {
         }
         self.advance_playback();
         self.poll_video();
+        self.poll_views();
         self.shortcuts(&ctx);
         if self.last_autosave.elapsed() > AUTOSAVE_EVERY {
             self.autosave_now();
@@ -643,7 +673,9 @@ mod tests {
             answer: Arc::clone(&answer),
             generation: 7,
             project: Arc::new(project.clone()),
+            view: MAIN_VIEW.into(),
             frame,
+            main_frame: frame,
             extras: vec![extra],
             drawn: Arc::clone(&drawn),
             frame_nr: 41,
@@ -670,8 +702,13 @@ mod tests {
         );
         drop(held);
         let scene = late.scene(&laid_out).unwrap();
-        let expected =
-            overlay_primitives(&project, Some(&solution), frame, &OverlayStyle::default());
+        let expected = overlay_primitives(
+            &project,
+            Some(&solution),
+            frame,
+            frame,
+            &OverlayStyle::default(),
+        );
         assert!(!expected.is_empty());
         assert_eq!(scene.primitives.len(), expected.len() + 1);
         assert_eq!(scene.primitives.last(), Some(&extra));

@@ -117,5 +117,24 @@ impl AnnotatorApp {
         if pressed(Key::Num0, Modifiers::NONE) {
             self.view = None;
         }
+        // 1–9: the view in front.
+        let digits = [
+            Key::Num1,
+            Key::Num2,
+            Key::Num3,
+            Key::Num4,
+            Key::Num5,
+            Key::Num6,
+            Key::Num7,
+            Key::Num8,
+            Key::Num9,
+        ];
+        for (i, key) in digits.into_iter().enumerate() {
+            if pressed(key, Modifiers::NONE)
+                && let Some(id) = self.view_ids().get(i).cloned()
+            {
+                self.set_front_view(&id);
+            }
+        }
     }
 }

@@ -10,17 +10,13 @@ impl AnnotatorApp {
         if clip.frame_count == 0 || clip.width == 0 {
             return;
         }
-        // Track the in-betweens in the video once it is open and matches the project.
+        // Track the in-betweens in the first view's video once it has opened and matches the
+        // project (whichever view is in front).
         let video = self
-            .video
+            .main_video
             .as_ref()
-            .filter(|v| {
-                v.info.as_ref().is_some_and(|info| {
-                    (info.width, info.height, info.frame_count)
-                        == (clip.width, clip.height, clip.frame_count)
-                })
-            })
-            .map(|v| v.path.clone());
+            .filter(|(_, size)| *size == (clip.width, clip.height, clip.frame_count))
+            .map(|(path, _)| path.clone());
         // One copy of the project per request, shared by the solver thread and the frames
         // that wait for its answer (the late overlay), rather than one per frame.
         let project = Arc::new(doc.project.clone());

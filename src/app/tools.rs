@@ -2,9 +2,12 @@
 //! placing and moving floor corners and joints, toggling a joint occluded, flipping its depth
 //! hint, deleting it, adding and removing key-frames, and copying the previous key-frame's
 //! marks. The window maps clicks and keys onto these; the tests call them directly.
+//!
+//! Each works on one frame of one view ([`ViewFrame`]; a frame number alone is the first
+//! view's): the key-frames of the other views are kept as they are.
 
 use crate::body::Joint;
-use crate::project::{ActorMarks, DepthHint, FloorMark, JointMark, Keyframe, Project};
+use crate::project::{ActorMarks, DepthHint, FloorMark, JointMark, Keyframe, Project, ViewFrame};
 
 /// The order in which the joint tool asks for the joints: the 14 posing features top down,
 /// right side first, then the optional markers.
@@ -37,13 +40,12 @@ pub enum MarkRef {
     Joint { actor: String, joint: Joint },
 }
 
-fn keyframe_mut(project: &mut Project, frame: u64) -> &mut Keyframe {
-    // The window edits the first view's key-frames (other views' are kept as they are).
-    let of_frame = |k: &Keyframe| k.frame == frame && k.is_main_view();
+fn keyframe_mut<'p>(project: &'p mut Project, at: ViewFrame<'_>) -> &'p mut Keyframe {
+    let of_frame = |k: &Keyframe| k.is_at(at);
     if let Some(i) = project.keyframes.iter().position(of_frame) {
         return &mut project.keyframes[i];
     }
-    project.keyframes.push(Keyframe::new(frame));
+    project.keyframes.push(Keyframe::new_at(at));
     project.keyframes.sort_by_key(|k| k.frame);
     let i = project
         .keyframes
@@ -53,48 +55,66 @@ fn keyframe_mut(project: &mut Project, frame: u64) -> &mut Keyframe {
     &mut project.keyframes[i]
 }
 
-/// Whether `frame` is a key-frame.
-pub fn is_keyframe(project: &Project, frame: u64) -> bool {
-    project.keyframe(frame).is_some()
+/// Whether that frame is a key-frame.
+pub fn is_keyframe<'a>(project: &Project, at: impl Into<ViewFrame<'a>>) -> bool {
+    project.keyframe_at(at.into()).is_some()
 }
 
-/// Makes `frame` a key-frame (empty).
-pub fn add_keyframe(project: &mut Project, frame: u64) {
-    keyframe_mut(project, frame);
+/// Makes that frame a key-frame (empty).
+pub fn add_keyframe<'a>(project: &mut Project, at: impl Into<ViewFrame<'a>>) {
+    keyframe_mut(project, at.into());
 }
 
-/// Removes the key-frame of `frame` with all its marks.
-pub fn remove_keyframe(project: &mut Project, frame: u64) {
-    project.keyframes.retain(|k| k.frame != frame);
+/// Removes that frame's key-frame with all its marks.
+pub fn remove_keyframe<'a>(project: &mut Project, at: impl Into<ViewFrame<'a>>) {
+    let at = at.into();
+    project.keyframes.retain(|k| !k.is_at(at));
 }
 
-/// The key-frames before and after `frame` (not `frame` itself).
-pub fn neighbouring_keyframes(project: &Project, frame: u64) -> (Option<u64>, Option<u64>) {
-    let previous = project
-        .keyframes
-        .iter()
-        .map(|k| k.frame)
-        .filter(|f| *f < frame)
-        .max();
-    let next = project
-        .keyframes
-        .iter()
-        .map(|k| k.frame)
-        .filter(|f| *f > frame)
-        .min();
+/// The view's key-frames before and after the frame (not the frame itself), as frames of
+/// that view.
+pub fn neighbouring_keyframes<'a>(
+    project: &Project,
+    at: impl Into<ViewFrame<'a>>,
+) -> (Option<u64>, Option<u64>) {
+    let at = at.into();
+    let frames = || {
+        project
+            .keyframes
+            .iter()
+            .filter(|k| k.view_id() == at.view)
+            .map(|k| k.frame)
+    };
+    let previous = frames().filter(|f| *f < at.frame).max();
+    let next = frames().filter(|f| *f > at.frame).min();
     (previous, next)
 }
 
-/// Sets the four corners of `reference` on `frame`.
-pub fn set_floor(project: &mut Project, frame: u64, reference: &str, corners: [[f64; 2]; 4]) {
-    let keyframe = keyframe_mut(project, frame);
+fn keyframe_at_mut<'p>(project: &'p mut Project, at: ViewFrame<'_>) -> Option<&'p mut Keyframe> {
+    project.keyframes.iter_mut().find(|k| k.is_at(at))
+}
+
+/// Sets the four corners of `reference` on that frame.
+pub fn set_floor<'a>(
+    project: &mut Project,
+    at: impl Into<ViewFrame<'a>>,
+    reference: &str,
+    corners: [[f64; 2]; 4],
+) {
+    let keyframe = keyframe_mut(project, at.into());
     keyframe.floor.retain(|m| m.reference != reference);
     keyframe.floor.push(FloorMark::new(reference, corners));
 }
 
 /// Moves one corner of a floor mark.
-pub fn move_corner(project: &mut Project, frame: u64, reference: &str, index: usize, px: [f64; 2]) {
-    if let Some(keyframe) = project.keyframes.iter_mut().find(|k| k.frame == frame)
+pub fn move_corner<'a>(
+    project: &mut Project,
+    at: impl Into<ViewFrame<'a>>,
+    reference: &str,
+    index: usize,
+    px: [f64; 2],
+) {
+    if let Some(keyframe) = keyframe_at_mut(project, at.into())
         && let Some(mark) = keyframe.floor.iter_mut().find(|m| m.reference == reference)
         && let Some(corner) = mark.corners_px.get_mut(index)
     {
@@ -102,26 +122,32 @@ pub fn move_corner(project: &mut Project, frame: u64, reference: &str, index: us
     }
 }
 
-/// Removes the floor mark of `reference` on `frame`.
-pub fn remove_floor(project: &mut Project, frame: u64, reference: &str) {
-    if let Some(keyframe) = project.keyframes.iter_mut().find(|k| k.frame == frame) {
+/// Removes the floor mark of `reference` on that frame.
+pub fn remove_floor<'a>(project: &mut Project, at: impl Into<ViewFrame<'a>>, reference: &str) {
+    if let Some(keyframe) = keyframe_at_mut(project, at.into()) {
         keyframe.floor.retain(|m| m.reference != reference);
     }
 }
 
-/// The marks of `actor` on `frame`, if any.
-pub fn actor_marks<'p>(project: &'p Project, frame: u64, actor: &str) -> Option<&'p ActorMarks> {
+/// The marks of `actor` on that frame, if any.
+pub fn actor_marks<'p, 'a>(
+    project: &'p Project,
+    at: impl Into<ViewFrame<'a>>,
+    actor: &str,
+) -> Option<&'p ActorMarks> {
     project
-        .keyframes
-        .iter()
-        .find(|k| k.frame == frame)
+        .keyframe_at(at.into())
         .and_then(|k| k.actors.get(actor))
 }
 
 /// The next joint the joint tool asks for on `frame`: the first of [`CLICK_ORDER`] not yet
 /// marked (None when all 19 are).
-pub fn next_joint_to_place(project: &Project, frame: u64, actor: &str) -> Option<Joint> {
-    let marks = actor_marks(project, frame, actor);
+pub fn next_joint_to_place<'a>(
+    project: &Project,
+    at: impl Into<ViewFrame<'a>>,
+    actor: &str,
+) -> Option<Joint> {
+    let marks = actor_marks(project, at, actor);
     CLICK_ORDER
         .iter()
         .copied()
@@ -129,8 +155,14 @@ pub fn next_joint_to_place(project: &Project, frame: u64, actor: &str) -> Option
 }
 
 /// Places (or moves) `joint` of `actor` on `frame`, keeping its occluded flag and hint.
-pub fn place_joint(project: &mut Project, frame: u64, actor: &str, joint: Joint, px: [f64; 2]) {
-    let keyframe = keyframe_mut(project, frame);
+pub fn place_joint<'a>(
+    project: &mut Project,
+    at: impl Into<ViewFrame<'a>>,
+    actor: &str,
+    joint: Joint,
+    px: [f64; 2],
+) {
+    let keyframe = keyframe_mut(project, at.into());
     let marks = keyframe.actors.entry(actor.to_string()).or_default();
     match marks.joints.get_mut(joint.name()) {
         Some(mark) => mark.px = Some(px),
@@ -144,14 +176,14 @@ pub fn place_joint(project: &mut Project, frame: u64, actor: &str, joint: Joint,
 
 /// Places the joint in 3D (`position_m`) on the key-frame `frame`, where it is clicked;
 /// `None` clears the placement. False when the joint has no mark there.
-pub fn place_joint_in_3d(
+pub fn place_joint_in_3d<'a>(
     project: &mut Project,
-    frame: u64,
+    at: impl Into<ViewFrame<'a>>,
     actor: &str,
     joint: Joint,
     position_m: Option<[f64; 3]>,
 ) -> bool {
-    match joint_mark_mut(project, frame, actor, joint) {
+    match joint_mark_mut(project, at.into(), actor, joint) {
         Some(mark) => {
             mark.position_m = position_m;
             true
@@ -162,14 +194,11 @@ pub fn place_joint_in_3d(
 
 fn joint_mark_mut<'p>(
     project: &'p mut Project,
-    frame: u64,
+    at: ViewFrame<'_>,
     actor: &str,
     joint: Joint,
 ) -> Option<&'p mut JointMark> {
-    project
-        .keyframes
-        .iter_mut()
-        .find(|k| k.frame == frame && k.is_main_view())?
+    keyframe_at_mut(project, at)?
         .actors
         .get_mut(actor)?
         .joints
@@ -177,19 +206,29 @@ fn joint_mark_mut<'p>(
 }
 
 /// Toggles whether the joint was placed by guessing.
-pub fn toggle_occluded(project: &mut Project, frame: u64, actor: &str, joint: Joint) {
-    if let Some(mark) = joint_mark_mut(project, frame, actor, joint) {
+pub fn toggle_occluded<'a>(
+    project: &mut Project,
+    at: impl Into<ViewFrame<'a>>,
+    actor: &str,
+    joint: Joint,
+) {
+    if let Some(mark) = joint_mark_mut(project, at.into(), actor, joint) {
         mark.occluded = !mark.occluded;
     }
 }
 
 /// Cycles the joint's depth hint: none → nearer → farther → none. The pelvis has no parent
 /// and takes no hint.
-pub fn cycle_depth(project: &mut Project, frame: u64, actor: &str, joint: Joint) {
+pub fn cycle_depth<'a>(
+    project: &mut Project,
+    at: impl Into<ViewFrame<'a>>,
+    actor: &str,
+    joint: Joint,
+) {
     if joint == Joint::Pelvis {
         return;
     }
-    if let Some(mark) = joint_mark_mut(project, frame, actor, joint) {
+    if let Some(mark) = joint_mark_mut(project, at.into(), actor, joint) {
         mark.depth = match mark.depth {
             None => Some(DepthHint::Nearer),
             Some(DepthHint::Nearer) => Some(DepthHint::Farther),
@@ -199,8 +238,13 @@ pub fn cycle_depth(project: &mut Project, frame: u64, actor: &str, joint: Joint)
 }
 
 /// Removes the joint's mark.
-pub fn delete_joint(project: &mut Project, frame: u64, actor: &str, joint: Joint) {
-    if let Some(keyframe) = project.keyframes.iter_mut().find(|k| k.frame == frame)
+pub fn delete_joint<'a>(
+    project: &mut Project,
+    at: impl Into<ViewFrame<'a>>,
+    actor: &str,
+    joint: Joint,
+) {
+    if let Some(keyframe) = keyframe_at_mut(project, at.into())
         && let Some(marks) = keyframe.actors.get_mut(actor)
     {
         marks.joints.remove(joint.name());
@@ -210,36 +254,41 @@ pub fn delete_joint(project: &mut Project, frame: u64, actor: &str, joint: Joint
     }
 }
 
-/// Copies the marks of `actor` from the previous key-frame to `frame` (replacing its own),
-/// as a starting point to drag from. Returns whether there was a previous key-frame with
-/// marks of that actor.
-pub fn copy_previous_pose(project: &mut Project, frame: u64, actor: &str) -> bool {
+/// Copies the marks of `actor` from the view's previous key-frame to that frame (replacing
+/// its own), as a starting point to drag from. Returns whether there was a previous
+/// key-frame with marks of that actor.
+pub fn copy_previous_pose<'a>(
+    project: &mut Project,
+    at: impl Into<ViewFrame<'a>>,
+    actor: &str,
+) -> bool {
+    let at = at.into();
     let source = project
         .keyframes
         .iter()
-        .filter(|k| k.frame < frame)
+        .filter(|k| k.view_id() == at.view && k.frame < at.frame)
         .filter_map(|k| k.actors.get(actor).map(|m| (k.frame, m.clone())))
         .max_by_key(|(f, _)| *f);
     let Some((_, marks)) = source else {
         return false;
     };
-    keyframe_mut(project, frame)
+    keyframe_mut(project, at)
         .actors
         .insert(actor.to_string(), marks);
     true
 }
 
-/// The mark nearest to `px` on `frame` within `radius` image pixels.
+/// The mark nearest to `px` on that frame within `radius` image pixels.
 /// (`radius` is in the image's vertical pixels; pixels `pixel_aspect` times as wide as high
 /// count that much more across, as the frame is shown.)
-pub fn nearest_mark(
+pub fn nearest_mark<'a>(
     project: &Project,
-    frame: u64,
+    at: impl Into<ViewFrame<'a>>,
     px: [f64; 2],
     radius: f64,
     pixel_aspect: f64,
 ) -> Option<MarkRef> {
-    let keyframe = project.keyframes.iter().find(|k| k.frame == frame)?;
+    let keyframe = project.keyframe_at(at.into())?;
     let distance =
         |p: [f64; 2]| (((p[0] - px[0]) * pixel_aspect).powi(2) + (p[1] - px[1]).powi(2)).sqrt();
     let mut best: Option<(f64, MarkRef)> = None;
@@ -360,5 +409,35 @@ mod tests {
         assert_eq!(neighbouring_keyframes(&p, 15), (Some(10), Some(20)));
         remove_keyframe(&mut p, 10);
         assert!(!is_keyframe(&p, 10));
+    }
+
+    #[test]
+    fn each_view_has_key_frames_of_its_own() {
+        let mut p = project();
+        let side = ViewFrame::new("side", 5);
+        place_joint(&mut p, 5, "a", Joint::Head, [1.0, 1.0]);
+        place_joint(&mut p, side, "a", Joint::Head, [2.0, 2.0]);
+        place_joint(&mut p, side, "a", Joint::Neck, [3.0, 3.0]);
+        assert_eq!(p.keyframes.len(), 2);
+        assert_eq!(actor_marks(&p, 5, "a").unwrap().joints.len(), 1);
+        assert_eq!(actor_marks(&p, side, "a").unwrap().joints.len(), 2);
+        assert_eq!(p.keyframe_at(side).unwrap().view.as_deref(), Some("side"));
+        assert_eq!(
+            nearest_mark(&p, 5, [2.0, 2.0], 1.5, 1.0),
+            Some(MarkRef::Joint {
+                actor: "a".into(),
+                joint: Joint::Head
+            })
+        );
+        assert_eq!(nearest_mark(&p, 5, [3.0, 3.0], 0.5, 1.0), None);
+        assert_eq!(
+            neighbouring_keyframes(&p, ViewFrame::new("side", 9)),
+            (Some(5), None)
+        );
+        // The side view's key-frame goes; the first view's of the same number stays.
+        remove_keyframe(&mut p, side);
+        assert!(is_keyframe(&p, 5));
+        assert!(!is_keyframe(&p, side));
+        assert!(!copy_previous_pose(&mut p, ViewFrame::new("side", 9), "a"));
     }
 }

@@ -9,6 +9,7 @@ impl AnnotatorApp {
         // again, and its clip (twice or half the frames) replaces the old one.
         let field_rate = self.doc.as_ref().is_some_and(|d| d.project.field_rate());
         if let Some(video) = &self.video
+            && video.view == MAIN_VIEW
             && video.field_rate != field_rate
         {
             let path = video.path.clone();
@@ -30,6 +31,8 @@ impl AnnotatorApp {
             return;
         };
         let mut opened: Option<(ClipInfo, String)> = None;
+        // The first view's video opened again as it was (back from another view in front).
+        let mut reopened = false;
         for reply in video.service.replies() {
             match reply {
                 FrameReply::Opened(Ok(info)) => {
@@ -50,6 +53,14 @@ impl AnnotatorApp {
                         info.codec.clone()
                     };
                     opened = Some((clip, codec));
+                    if video.view == MAIN_VIEW {
+                        let main = Some((
+                            video.path.clone(),
+                            (info.width, info.height, info.frame_count),
+                        ));
+                        reopened = self.main_video == main && self.clip.is_some();
+                        self.main_video = main;
+                    }
                     video.info = Some(info);
                 }
                 FrameReply::Opened(Err(error)) => {
@@ -69,14 +80,68 @@ impl AnnotatorApp {
                 },
             }
         }
-        let want = (self.frame, self.display_reduction);
-        if video.info.is_some() && video.requested != Some(want) {
-            let ahead = if self.playback.is_some() { 30 } else { 4 };
-            let _ = video.service.request(want.0, ahead, want.1);
-            video.requested = Some(want);
+        let view = video.view.clone();
+        if let Some((clip, codec)) = opened
+            && !reopened
+        {
+            if view == MAIN_VIEW {
+                self.video_opened(clip, &codec);
+            } else {
+                self.view_video_opened(&view, clip, &codec);
+            }
         }
-        if let Some((clip, codec)) = opened {
-            self.video_opened(clip, &codec);
+        // The frame of the view in front at the first view's current frame (none where that
+        // view was not filming).
+        let front_frame = self.front_frame();
+        let reduction = self.display_reduction;
+        let playing = self.playback.is_some();
+        if let Some(video) = self.video.as_mut()
+            && let Some(frame) = front_frame
+        {
+            let want = (frame, reduction);
+            if video.info.is_some() && video.requested != Some(want) {
+                let ahead = if playing { 30 } else { 4 };
+                let _ = video.service.request(want.0, ahead, want.1);
+                video.requested = Some(want);
+            }
+        }
+    }
+
+    /// Another view's video opened: its size, rate and length are written into the project
+    /// (as the first view's are, so that it stands alone), and the solve runs again.
+    fn view_video_opened(&mut self, view: &str, clip: ClipInfo, codec: &str) {
+        let Some(doc) = self.doc.as_mut() else { return };
+        let Some(entry) = doc.project.views.iter_mut().find(|v| v.id == view) else {
+            return;
+        };
+        let video = entry.video.get_or_insert_with(Default::default);
+        let known = (video.width, video.height, video.frame_count);
+        if known.0.is_some()
+            && known != (Some(clip.width), Some(clip.height), Some(clip.frame_count))
+        {
+            self.status = format!(
+                "View {view:?}: the project says {}×{}, {} frames; the video has {}×{}, {} frames.",
+                known.0.unwrap_or(0),
+                known.1.unwrap_or(0),
+                known.2.unwrap_or(0),
+                clip.width,
+                clip.height,
+                clip.frame_count
+            );
+        } else {
+            self.status = format!(
+                "View {view:?}: {}×{}, {:.2} fps, {} frames ({codec}).",
+                clip.width, clip.height, clip.fps, clip.frame_count
+            );
+        }
+        let before = (video.width, video.height, video.fps, video.frame_count);
+        video.width = Some(clip.width);
+        video.height = Some(clip.height);
+        video.fps = Some(clip.fps);
+        video.frame_count = Some(clip.frame_count);
+        // (Brought to the front again, the view's clip is as it was: nothing to solve.)
+        if before != (video.width, video.height, video.fps, video.frame_count) {
+            self.request_solve(EditScope::Everything);
         }
     }
 
@@ -146,7 +211,7 @@ impl AnnotatorApp {
 
     pub(super) fn transform_for(&self, rect: Rect) -> ViewTransform {
         let image = self
-            .clip
+            .front_clip()
             .map_or([1920.0, 1080.0], |c| [c.width as f32, c.height as f32]);
         let aspect = self.pixel_aspect() as f32;
         match self.view {
@@ -168,9 +233,9 @@ impl AnnotatorApp {
         }
     }
 
-    /// Width / height of the clip's pixels (1 until the clip is known).
+    /// Width / height of the pixels of the view in front (1 until its clip is known).
     pub(super) fn pixel_aspect(&self) -> f64 {
-        self.clip
+        self.front_clip()
             .map(|c| c.pixel_aspect)
             .filter(|a| a.is_finite() && *a > 0.0)
             .unwrap_or(1.0)

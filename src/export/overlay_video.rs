@@ -68,7 +68,7 @@ pub fn write_overlay_video(
                 image_px: image,
                 frame: picture.map(|p: Arc<_>| (frame, p)),
                 background: [0.08, 0.08, 0.09, 1.0],
-                primitives: overlay_primitives(project, Some(solution), frame, &style),
+                primitives: overlay_primitives(project, Some(solution), frame, frame, &style),
             };
             let pixels = renderer.render(clip.width, clip.height, &scene)?;
             encoder.push_rgba(&pixels, clip.width)?;

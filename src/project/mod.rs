@@ -20,6 +20,7 @@ mod load;
 mod save;
 pub mod types;
 mod validate;
+pub mod view_clock;
 
 #[cfg(test)]
 mod mutation_tests;
@@ -39,3 +40,4 @@ pub use validate::{
     MAX_IMAGE_SIZES_OUTSIDE, MIN_CORNER_OFF_LINE_FRACTION, MIN_CORNER_OFF_LINE_PX,
     MIN_CORNER_SEPARATION_PX, check_keyframes_in_clip, validate_project,
 };
+pub use view_clock::{ViewClock, ViewFrame};

@@ -380,6 +380,11 @@ impl Project {
             .find(|keyframe| keyframe.frame == frame && keyframe.is_main_view())
     }
 
+    /// The key-frame of a frame of one view, if the user annotated it.
+    pub fn keyframe_at(&self, at: super::ViewFrame<'_>) -> Option<&Keyframe> {
+        self.keyframes.iter().find(|keyframe| keyframe.is_at(at))
+    }
+
     /// The view with that id (`None` for the first view and unknown ids).
     pub fn view(&self, id: &str) -> Option<&View> {
         self.views.iter().find(|view| view.id == id)
@@ -554,6 +559,19 @@ impl Keyframe {
     /// Whether the key-frame belongs to the first view.
     pub fn is_main_view(&self) -> bool {
         self.view_id() == MAIN_VIEW
+    }
+
+    /// Whether this is the key-frame of that frame of that view.
+    pub fn is_at(&self, at: super::ViewFrame<'_>) -> bool {
+        self.frame == at.frame && self.view_id() == at.view
+    }
+
+    /// An empty key-frame of that frame of that view.
+    pub fn new_at(at: super::ViewFrame<'_>) -> Keyframe {
+        Keyframe {
+            view: (!at.is_main_view()).then(|| at.view.to_owned()),
+            ..Keyframe::new(at.frame)
+        }
     }
 
     /// An empty key-frame of that frame.

@@ -4,14 +4,15 @@
 //! centre where it follows a 2D track, smaller where it is only interpolated. The same
 //! primitives are drawn in the window and into the overlay video.
 //!
-//! Only the first view's key-frames are drawn over the first view's video.
+//! Each view's overlay shows that view's marks, through that view's camera, over the
+//! skeletons of the same instant (the first view's frame nearest to it).
 
 use nalgebra::Point3;
 
 use crate::body::{Bone, Joint};
 use crate::geometry::PinholeCamera;
 use crate::motion::{JointOrigin, Solution};
-use crate::project::Project;
+use crate::project::{Project, ViewFrame};
 use crate::render::Primitive;
 
 use super::colors::{
@@ -44,6 +45,16 @@ pub(super) fn to_f32(p: nalgebra::Point2<f64>) -> [f32; 2] {
     [p.x as f32, p.y as f32]
 }
 
+/// The camera of a frame of a view, as the solution has it.
+pub fn view_camera(solution: &Solution, at: ViewFrame<'_>) -> Option<PinholeCamera> {
+    let cameras = if at.is_main_view() {
+        &solution.cameras
+    } else {
+        &solution.views.iter().find(|v| v.id == at.view)?.cameras
+    };
+    cameras.get(at.frame as usize).map(|c| c.camera)
+}
+
 /// Projects a world segment, clipped to the part in front of the camera.
 pub fn project_segment(
     camera: &PinholeCamera,
@@ -71,18 +82,20 @@ pub fn project_segment(
     ))
 }
 
-/// The overlay of `frame`: floor marks, grid, skeletons and clicked joints.
-pub fn overlay_primitives(
+/// The overlay of a frame of a view (`at`; a frame number alone is the first view's):
+/// floor marks, grid, skeletons and clicked joints. `main_frame` is the first view's frame
+/// of the same instant, whose skeletons are drawn.
+pub fn overlay_primitives<'a>(
     project: &Project,
     solution: Option<&Solution>,
-    frame: u64,
+    at: impl Into<ViewFrame<'a>>,
+    main_frame: u64,
     style: &OverlayStyle,
 ) -> Vec<Primitive> {
+    let at = at.into();
     let mut out = Vec::new();
-    let keyframe = project.keyframe(frame);
-    let camera = solution
-        .and_then(|s| s.cameras.get(frame as usize))
-        .map(|c| c.camera);
+    let keyframe = project.keyframe_at(at);
+    let camera = solution.and_then(|s| view_camera(s, at));
 
     // The metric grid on the floor around the references.
     if style.show_grid
@@ -134,7 +147,7 @@ pub fn overlay_primitives(
 
     // Each actor's skeleton.
     if let Some(camera) = &camera {
-        for skeleton in skeletons_at(project, solution, frame) {
+        for skeleton in skeletons_at(project, solution, main_frame) {
             let joints = &skeleton.joints;
             for bone in Bone::ALL {
                 let (p, c) = bone.joints();

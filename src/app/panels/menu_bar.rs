@@ -32,6 +32,14 @@ impl AnnotatorApp {
                         }
                     }
                 });
+                if ui
+                    .add_enabled(self.doc.is_some(), egui::Button::new("Add view…"))
+                    .on_hover_text("Another camera's video of the same motion")
+                    .clicked()
+                {
+                    ui.close();
+                    self.pick_view_video();
+                }
                 ui.separator();
                 if ui
                     .add_enabled(self.doc.is_some(), egui::Button::new("Save  (Ctrl+S)"))

@@ -11,7 +11,7 @@ impl AnnotatorApp {
             .and_then(|p| p.parent().map(Path::to_path_buf))
             .unwrap_or_else(|| std::env::current_dir().unwrap_or_default());
         let name = match &kind {
-            PromptKind::Open | PromptKind::LocateVideo => String::new(),
+            PromptKind::Open | PromptKind::LocateVideo | PromptKind::AddView => String::new(),
             PromptKind::SaveAs => "clip.mocap.json".into(),
             PromptKind::Export(ExportKind::Bvh) => "motion.bvh".into(),
             PromptKind::Export(ExportKind::Joints) => "joints.csv".into(),
@@ -30,6 +30,7 @@ impl AnnotatorApp {
         match kind {
             PromptKind::Open => self.open_path(&path),
             PromptKind::LocateVideo => self.relocate_video(&path),
+            PromptKind::AddView => self.add_view(&path),
             PromptKind::SaveAs => self.save_as(&path),
             PromptKind::Export(e) => self.export(e, &path),
         }
@@ -77,10 +78,16 @@ impl AnnotatorApp {
         }
         if let Some(mut prompt) = self.path_prompt.clone() {
             let title = match &prompt.kind {
-                PromptKind::Open => "Open a project or a video",
-                PromptKind::LocateVideo => "Where is the project's video?",
-                PromptKind::SaveAs => "Save the project as",
-                PromptKind::Export(_) => "Export to",
+                PromptKind::Open => "Open a project or a video".to_owned(),
+                PromptKind::LocateVideo if self.front_view == MAIN_VIEW => {
+                    "Where is the project's video?".to_owned()
+                }
+                PromptKind::LocateVideo => {
+                    format!("Where is the video of view {:?}?", self.front_view)
+                }
+                PromptKind::AddView => "Add a view: the video of another camera".to_owned(),
+                PromptKind::SaveAs => "Save the project as".to_owned(),
+                PromptKind::Export(_) => "Export to".to_owned(),
             };
             let mut done: Option<Option<PathBuf>> = None;
             egui::Modal::new(egui::Id::unique("path prompt")).show(ctx, |ui| {
@@ -96,7 +103,7 @@ impl AnnotatorApp {
                     }
                     if ui.button("Browse…").clicked() {
                         let picked = match prompt.kind {
-                            PromptKind::Open | PromptKind::LocateVideo => {
+                            PromptKind::Open | PromptKind::LocateVideo | PromptKind::AddView => {
                                 rfd::FileDialog::new().pick_file()
                             }
                             _ => rfd::FileDialog::new().save_file(),

@@ -49,8 +49,18 @@ impl AnnotatorApp {
                 self.frame as f64 / clip.fps.max(1e-9)
             ));
             if let Some(doc) = &self.doc {
-                let keys = doc.project.keyframes.len();
-                ui.weak(format!("{keys} key-frames"));
+                let keys = doc
+                    .project
+                    .keyframes
+                    .iter()
+                    .filter(|k| k.view_id() == self.front_view)
+                    .count();
+                let noun = if keys == 1 { "key-frame" } else { "key-frames" };
+                if doc.project.views.is_empty() {
+                    ui.weak(format!("{keys} {noun}"));
+                } else {
+                    ui.weak(format!("{keys} {noun} in view {:?}", self.front_view));
+                }
                 let shots = Shots::of_project(&doc.project, clip.frame_count);
                 if shots.count() > 1 {
                     let shot = shots.shot_of(self.frame);
@@ -151,10 +161,36 @@ impl AnnotatorApp {
                 3.0,
             ));
         }
-        // Key-frame markers per actor (a row each), floor marks in yellow on top.
+        // Key-frame markers of the view in front per actor (a row each), floor marks in
+        // yellow on top, all on the first view's clock; the other views' key-frames as grey
+        // ticks at the bottom.
         let actor_count = doc.project.actors.len().max(1);
+        let clocks: std::collections::BTreeMap<&str, ViewClock> = doc
+            .project
+            .views
+            .iter()
+            .filter_map(|v| Some((v.id.as_str(), ViewClock::of_view(&doc.project, &v.id)?)))
+            .collect();
         for keyframe in &doc.project.keyframes {
-            let x = x_of(keyframe.frame as f64);
+            let main_frame = if keyframe.is_main_view() {
+                keyframe.frame as f64
+            } else {
+                match clocks.get(keyframe.view_id()) {
+                    Some(clock) => clock.main_frame(keyframe.frame) as f64,
+                    None => continue,
+                }
+            };
+            let x = x_of(main_frame);
+            if keyframe.view_id() != self.front_view {
+                painter.line_segment(
+                    [
+                        Pos2::new(x, rect.bottom() - 6.0),
+                        Pos2::new(x, rect.bottom() - 1.0),
+                    ],
+                    egui::Stroke::new(2.0, Color32::from_gray(150)),
+                );
+                continue;
+            }
             if !keyframe.floor.is_empty() {
                 painter.line_segment(
                     [

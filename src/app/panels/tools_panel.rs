@@ -28,7 +28,16 @@ impl AnnotatorApp {
             ui.selectable_value(&mut self.tool, Tool::Joints, "Joints (J)");
         });
         ui.separator();
-        let motion = project.camera.motion;
+        self.views_section(ui, &project);
+        // The camera of the view in front.
+        let front = self.front_view.clone();
+        let motion = if front == MAIN_VIEW {
+            project.camera.motion
+        } else {
+            project
+                .view(&front)
+                .map_or(project.camera.motion, |v| v.camera.motion)
+        };
         let mut chosen = motion;
         ui.horizontal(|ui| {
             ui.label("Camera:");
@@ -36,7 +45,13 @@ impl AnnotatorApp {
             ui.selectable_value(&mut chosen, crate::project::CameraMotion::Moving, "moving");
         });
         if chosen != motion {
-            self.apply_edit(EditScope::Cameras, false, |p| p.camera.motion = chosen);
+            self.apply_edit(EditScope::Cameras, false, |p| {
+                if front == MAIN_VIEW {
+                    p.camera.motion = chosen;
+                } else if let Some(v) = p.views.iter_mut().find(|v| v.id == front) {
+                    v.camera.motion = chosen;
+                }
+            });
         }
         let interlaced = self
             .video
@@ -119,9 +134,13 @@ impl AnnotatorApp {
         });
         self.actor_measurements(ui, &project);
         // The small skeleton template: the joints in click order, the next one highlighted.
-        if let Some(actor) = project.actors.get(self.actor) {
-            let next = tools::next_joint_to_place(&project, self.frame, &actor.id);
-            let marks = tools::actor_marks(&project, self.frame, &actor.id);
+        let front_frame = self.front_frame();
+        let at = front_frame.map(|frame| ViewFrame::new(&front, frame));
+        if let Some(actor) = project.actors.get(self.actor)
+            && let Some(at) = at
+        {
+            let next = tools::next_joint_to_place(&project, at, &actor.id);
+            let marks = tools::actor_marks(&project, at, &actor.id);
             ui.label("Joints on this frame:");
             egui::Grid::new("joints")
                 .num_columns(2)
@@ -159,7 +178,7 @@ impl AnnotatorApp {
         }
         ui.separator();
         ui.horizontal(|ui| {
-            let is_key = tools::is_keyframe(&project, self.frame);
+            let is_key = at.is_some_and(|at| tools::is_keyframe(&project, at));
             if ui
                 .button(if is_key {
                     "Remove key-frame (K)"

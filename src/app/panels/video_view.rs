@@ -38,13 +38,18 @@ impl AnnotatorApp {
         };
         let pick_radius = f64::from(PICK_RADIUS_PT / transform.scale);
         let aspect = self.pixel_aspect();
+        // The frame of the view in front shown now (none where it was not filming).
+        let front_view = self.front_view.clone();
+        let front_frame = self.front_frame();
+        let shown = front_frame.map(|frame| ViewFrame::new(&front_view, frame));
 
         // Dragging a mark; a click places or selects.
         if response.drag_started_by(PointerButton::Primary)
             && let Some(p) = response.interact_pointer_pos()
         {
-            self.dragging =
-                tools::nearest_mark(&doc.project, self.frame, image_of(p), pick_radius, aspect);
+            self.dragging = shown.and_then(|at| {
+                tools::nearest_mark(&doc.project, at, image_of(p), pick_radius, aspect)
+            });
             if let Some(mark) = &self.dragging {
                 self.selected = Some(mark.clone());
             }
@@ -68,14 +73,18 @@ impl AnnotatorApp {
         let Some(doc) = &self.doc else { return };
         let ppp = ui.ctx().pixels_per_point();
         let image = self
-            .clip
+            .front_clip()
             .map_or([1920.0, 1080.0], |c| [c.width as f32, c.height as f32]);
-        let mut primitives = overlay_primitives(
-            &doc.project,
-            self.solution.as_deref(),
-            self.frame,
-            &OverlayStyle::default(),
-        );
+        let mut primitives = match shown {
+            Some(at) => overlay_primitives(
+                &doc.project,
+                self.solution.as_deref(),
+                at,
+                self.frame,
+                &OverlayStyle::default(),
+            ),
+            None => Vec::new(),
+        };
         let solution_primitives = primitives.len();
         // The floor tool's live preview.
         if self.tool == Tool::Floor && !self.pending_corners.is_empty() {
@@ -97,7 +106,8 @@ impl AnnotatorApp {
             }
         }
         if let Some(MarkRef::Joint { actor, joint }) = &self.selected
-            && let Some(px) = tools::actor_marks(&doc.project, self.frame, actor)
+            && let Some(at) = shown
+            && let Some(px) = tools::actor_marks(&doc.project, at, actor)
                 .and_then(|m| m.joints.get(joint.name()))
                 .and_then(|m| m.px)
         {
@@ -110,6 +120,7 @@ impl AnnotatorApp {
         let frame = self
             .video
             .as_ref()
+            .filter(|_| front_frame.is_some())
             .and_then(|v| v.shown.as_ref())
             // The texture's key: the frame and its reduction.
             .map(|(f, reduction, image)| (f << 3 | u64::from(*reduction), Arc::clone(image)));
@@ -127,18 +138,21 @@ impl AnnotatorApp {
         // While the newest edit has no answer yet, the frame may draw the one that arrives
         // while it is being drawn.
         let wanted = self.solver.wanted();
-        let late = (self.answered_generation != wanted && self.solver.is_busy())
-            .then_some(())
-            .and(self.requested_project.clone())
-            .map(|project| LateOverlay {
-                answer: self.solver.latest_answer(),
-                generation: wanted,
-                project,
-                frame: self.frame,
-                extras: scene.primitives[solution_primitives..].to_vec(),
-                drawn: Arc::clone(&self.late_drawn),
-                frame_nr: ui.ctx().cumulative_frame_nr(),
-            });
+        let late =
+            (self.answered_generation != wanted && self.solver.is_busy() && front_frame.is_some())
+                .then_some(())
+                .and(self.requested_project.clone())
+                .map(|project| LateOverlay {
+                    answer: self.solver.latest_answer(),
+                    generation: wanted,
+                    project,
+                    view: front_view.clone(),
+                    frame: front_frame.unwrap_or(self.frame),
+                    main_frame: self.frame,
+                    extras: scene.primitives[solution_primitives..].to_vec(),
+                    drawn: Arc::clone(&self.late_drawn),
+                    frame_nr: ui.ctx().cumulative_frame_nr(),
+                });
         ui.painter().rect_filled(rect, 0.0, Color32::from_gray(20));
         ui.painter().add(egui_wgpu::Callback::new_paint_callback(
             rect,
@@ -150,7 +164,7 @@ impl AnnotatorApp {
         ));
         // Corner numbers and the hovered joint's reprojection error, as text.
         let painter = ui.painter_at(rect);
-        if let Some(keyframe) = doc.project.keyframe(self.frame) {
+        if let Some(keyframe) = shown.and_then(|at| doc.project.keyframe_at(at)) {
             for mark in &keyframe.floor {
                 for (i, c) in mark.corners_px.iter().enumerate() {
                     let p = transform.image_to_viewport([c[0] as f32, c[1] as f32]);
@@ -166,8 +180,11 @@ impl AnnotatorApp {
         }
         if let (Some(hover), Some(solution)) = (response.hover_pos(), &self.solution) {
             let q = image_of(hover);
-            let text = if let Some(MarkRef::Joint { actor, joint }) =
-                tools::nearest_mark(&doc.project, self.frame, q, pick_radius, aspect)
+            // (The reprojection errors and traces are the first view's.)
+            let on_main = front_view == MAIN_VIEW;
+            let text = if on_main
+                && let Some(MarkRef::Joint { actor, joint }) =
+                    tools::nearest_mark(&doc.project, self.frame, q, pick_radius, aspect)
                 && let Some(fit) = solution.actors.iter().find(|a| a.actor_id == actor)
                 && let Some(k) = fit.fit.keyframes.iter().find(|k| k.frame == self.frame)
                 && let Some(error) = k.reprojection_px[joint.index()]
@@ -176,8 +193,10 @@ impl AnnotatorApp {
                     "{} ({actor}): clicked, {error:.1} px",
                     joint.name()
                 ))
-            } else {
+            } else if on_main {
                 hovered_joint_text(solution, self.frame as usize, q, pick_radius, aspect)
+            } else {
+                None
             };
             if let Some(text) = text {
                 painter.text(
@@ -189,9 +208,10 @@ impl AnnotatorApp {
                 );
             }
         }
-        let frame_text = match (&self.video, self.clip) {
+        let frame_text = match (&self.video, front_frame) {
             (Some(v), _) if v.error.is_some() => v.error.clone().unwrap_or_default(),
             (Some(v), _) if v.info.is_none() => "opening the video…".into(),
+            (_, None) => format!("view {front_view:?} was not filming at this instant"),
             (None, _) => "no video: annotations only".into(),
             _ => String::new(),
         };
@@ -202,6 +222,29 @@ impl AnnotatorApp {
                 frame_text,
                 egui::FontId::proportional(14.0),
                 Color32::LIGHT_GRAY,
+            );
+        }
+        // With several views: which one is in front, and its own frame.
+        if self
+            .doc
+            .as_ref()
+            .is_some_and(|d| !d.project.views.is_empty())
+        {
+            let name = if front_view == MAIN_VIEW {
+                "main"
+            } else {
+                front_view.as_str()
+            };
+            let text = match front_frame {
+                Some(frame) => format!("view {name} · its frame {frame}"),
+                None => format!("view {name}"),
+            };
+            painter.text(
+                rect.right_top() + Vec2::new(-8.0, 8.0),
+                egui::Align2::RIGHT_TOP,
+                text,
+                egui::FontId::proportional(15.0),
+                Color32::WHITE,
             );
         }
     }
