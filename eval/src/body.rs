@@ -80,6 +80,8 @@ pub enum EvalError {
     Solve(String),
     #[error("the pixel noise must be a finite number ≥ 0, got {0}")]
     BadNoise(f64),
+    #[error("the other solver: {0}")]
+    External(String),
 }
 
 /// The figures of one run.
@@ -150,6 +152,67 @@ pub fn evaluate_bvh(
         actor.fit.stature_m,
         fit_seconds,
     ))
+}
+
+/// One take scored twice on the same draws: the fit and an external solver, each over the
+/// joints the external solver wrote (the joints CSV of the plain baseline has the 14 posing
+/// features but not the neck, the toes or the hands, so the bones it cannot give are left out
+/// of both).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Comparison {
+    pub fit: BodyEvalReport,
+    pub external: BodyEvalReport,
+}
+
+/// Runs the fit and `solver` on the same draws of one take ([`Comparison`]).
+pub fn compare_with_external(
+    motion: &BvhMotion,
+    settings: &BodyEvalSettings,
+    solver: &crate::external::ExternalSolver,
+) -> Result<Comparison, EvalError> {
+    let scenario = body_scenario(motion, settings)?;
+    let started = std::time::Instant::now();
+    let solution = solve_project(&scenario.project, &scenario.clip)
+        .map_err(|e| EvalError::Solve(format!("{e}: {}", source_chain(&e))))?;
+    let fit_seconds = started.elapsed().as_secs_f64();
+    let actor = solution
+        .actors
+        .first()
+        .ok_or_else(|| EvalError::Solve("no actor solved".into()))?;
+    let external = crate::external::solve_external(solver, &scenario.project)?;
+    let mut fit_errors = Errors::default();
+    let mut external_errors = Errors::default();
+    for &k in &scenario.keyframe_indices {
+        let (Some(fitted), Some(theirs)) = (actor.joints(k), external.frames.get(&(k as u64)))
+        else {
+            continue;
+        };
+        let fitted_there: [Option<Point3<f64>>; Joint::COUNT] =
+            std::array::from_fn(|i| theirs[i].map(|_| fitted[i]));
+        fit_errors.add_partial(&fitted_there, &scenario.truth[k]);
+        external_errors.add_partial(theirs, &scenario.truth[k]);
+    }
+    if external_errors.joint_mm.is_empty() {
+        return Err(EvalError::External(format!(
+            "{} wrote no joint of a key-frame",
+            solver.label()
+        )));
+    }
+    let keyframes = scenario.keyframe_indices.len();
+    Ok(Comparison {
+        fit: fit_errors.report(
+            keyframes,
+            scenario.stature_true_m,
+            actor.fit.stature_m,
+            fit_seconds,
+        ),
+        external: external_errors.report(
+            keyframes,
+            scenario.stature_true_m,
+            f64::NAN,
+            external.seconds,
+        ),
+    })
 }
 
 /// Films one take: the truth, the key-frames and the project (see [`BodyScenario`]).
@@ -492,30 +555,7 @@ impl Errors {
         fitted: &[Point3<f64>; Joint::COUNT],
         truth: &[Point3<f64>; Joint::COUNT],
     ) {
-        let f: Vec<Point3<f64>> = Joint::POSING_FEATURES
-            .iter()
-            .map(|j| fitted[j.index()])
-            .collect();
-        let t: Vec<Point3<f64>> = Joint::POSING_FEATURES
-            .iter()
-            .map(|j| truth[j.index()])
-            .collect();
-        let root_f = fitted[Joint::Pelvis.index()];
-        let root_t = truth[Joint::Pelvis.index()];
-        let aligned = procrustes(&f, &t);
-        for i in 0..f.len() {
-            self.joint_mm.push(1000.0 * (f[i] - t[i]).norm());
-            self.root_relative_mm
-                .push(1000.0 * ((f[i] - root_f) - (t[i] - root_t)).norm());
-            self.aligned_mm.push(1000.0 * (aligned[i] - t[i]).norm());
-        }
-        for bone in Bone::ALL {
-            let (a, b) = bone.joints();
-            let df = (fitted[b.index()] - fitted[a.index()]).normalize();
-            let dt = (truth[b.index()] - truth[a.index()]).normalize();
-            self.direction_deg
-                .push(df.cross(&dt).norm().atan2(df.dot(&dt)).to_degrees());
-        }
+        self.add_partial(&fitted.map(Some), truth);
         if let (Some(af), Some(at)) = (
             mocap_annotator::body::posture::posture_angles(fitted),
             mocap_annotator::body::posture::posture_angles(truth),
@@ -527,8 +567,60 @@ impl Errors {
                 }
             }
         }
+    }
+
+    /// The errors of the joints given (`None`: not scored): the posing features given, the
+    /// bones whose two ends are given; not the exported angles, which need every joint.
+    pub(crate) fn add_partial(
+        &mut self,
+        fitted: &[Option<Point3<f64>>; Joint::COUNT],
+        truth: &[Point3<f64>; Joint::COUNT],
+    ) {
+        let (Some(root_f), root_t) = (fitted[Joint::Pelvis.index()], truth[Joint::Pelvis.index()])
+        else {
+            return;
+        };
+        let (f, t): (Vec<Point3<f64>>, Vec<Point3<f64>>) = Joint::POSING_FEATURES
+            .iter()
+            .filter_map(|j| Some((fitted[j.index()]?, truth[j.index()])))
+            .unzip();
+        let aligned = procrustes(&f, &t);
+        for i in 0..f.len() {
+            self.joint_mm.push(1000.0 * (f[i] - t[i]).norm());
+            self.root_relative_mm
+                .push(1000.0 * ((f[i] - root_f) - (t[i] - root_t)).norm());
+            self.aligned_mm.push(1000.0 * (aligned[i] - t[i]).norm());
+        }
+        let both = |bone: Bone| {
+            let (a, b) = bone.joints();
+            Some((fitted[a.index()]?, fitted[b.index()]?))
+        };
+        for bone in Bone::ALL {
+            let Some((fa, fb)) = both(bone) else {
+                continue;
+            };
+            let (a, b) = bone.joints();
+            let df = (fb - fa).normalize();
+            let dt = (truth[b.index()] - truth[a.index()]).normalize();
+            self.direction_deg
+                .push(df.cross(&dt).norm().atan2(df.dot(&dt)).to_degrees());
+        }
+        let hips = [Joint::LeftHip, Joint::RightHip].map(|j| fitted[j.index()]);
+        let [Some(left_hip), Some(right_hip)] = hips else {
+            return;
+        };
         for (name, bone) in TABLE1_SEGMENTS {
-            let (vf, hf) = segment_angles(fitted, bone);
+            let Some((fa, fb)) = both(bone) else {
+                continue;
+            };
+            // The segment's angles read its two ends and the hips only.
+            let mut present = *truth;
+            let (a, b) = bone.joints();
+            present[a.index()] = fa;
+            present[b.index()] = fb;
+            present[Joint::LeftHip.index()] = left_hip;
+            present[Joint::RightHip.index()] = right_hip;
+            let (vf, hf) = segment_angles(&present, bone);
             let (vt, ht) = segment_angles(truth, bone);
             self.vertical.entry(name).or_default().push((vf - vt).abs());
             if let (Some(hf), Some(ht)) = (hf, ht) {

@@ -6,4 +6,5 @@
 pub mod body;
 pub mod calibration;
 pub mod diagnose;
+pub mod external;
 pub mod inbetween;

@@ -44,6 +44,11 @@ struct EvalArgs {
     /// Seed of the random scenes.
     #[arg(long, default_value_t = 1)]
     seed: u64,
+    /// Also run this command, which speaks the `solve` contract (e.g. "python3
+    /// ../shared/baselines/opencv_baseline.py"), on the same draws, and print both and their
+    /// ratio.
+    #[arg(long, value_name = "COMMAND")]
+    solver_command: Option<String>,
 }
 
 #[derive(Copy, Clone, Debug, PartialEq, Eq, ValueEnum)]
@@ -181,6 +186,12 @@ fn eval_inbetweens(
 fn eval_bvh(args: &EvalArgs) -> Result<()> {
     use mocap_annotator_eval::body::evaluate_bvh;
     let settings = eval_settings(args);
+    if let Some(command) = &args.solver_command {
+        if args.inbetweens {
+            bail!("--solver-command scores the key-frames: leave out --inbetweens");
+        }
+        return eval_against(args, &settings, command);
+    }
     if args.inbetweens {
         return eval_inbetweens(args, &settings);
     }
@@ -240,6 +251,95 @@ fn eval_bvh(args: &EvalArgs) -> Result<()> {
                 / rows.len() as f64;
             println!("- {name}: {v:.2} / {h:.2}");
         }
+    }
+    Ok(())
+}
+
+/// `eval --bvh ... --solver-command COMMAND`: the fit and another solver on the same draws,
+/// each scored over the joints the other solver wrote.
+fn eval_against(
+    args: &EvalArgs,
+    settings: &mocap_annotator_eval::body::BodyEvalSettings,
+    command: &str,
+) -> Result<()> {
+    use mocap_annotator_eval::body::{BodyEvalReport, Comparison, compare_with_external};
+    use mocap_annotator_eval::external::ExternalSolver;
+    let solver = ExternalSolver::parse(command)?;
+    let other = solver.label();
+    println!(
+        "| take | fit: direction ° / PA-MPJPE / root-relative mm | {other}: direction ° / PA-MPJPE / root-relative mm | fit ÷ {other}: direction / PA-MPJPE / root-relative | fit s / {other} s |"
+    );
+    println!("|---|---:|---:|---:|---:|");
+    let figures = |r: &BodyEvalReport| {
+        format!(
+            "{:.2} / {:.1} / {:.1}",
+            r.segment_direction_deg, r.pa_mpjpe_mm, r.root_relative_mpjpe_mm
+        )
+    };
+    let ratios = |c: &Comparison| {
+        format!(
+            "{:.2} / {:.2} / {:.2}",
+            c.fit.segment_direction_deg / c.external.segment_direction_deg,
+            c.fit.pa_mpjpe_mm / c.external.pa_mpjpe_mm,
+            c.fit.root_relative_mpjpe_mm / c.external.root_relative_mpjpe_mm
+        )
+    };
+    let mut rows = Vec::new();
+    for path in &args.bvh {
+        let (name, motion) = read_bvh_take(path)?;
+        match compare_with_external(&motion, settings, &solver) {
+            Ok(c) => {
+                println!(
+                    "| {name} | {} | {} | {} | {:.2} / {:.2} |",
+                    figures(&c.fit),
+                    figures(&c.external),
+                    ratios(&c),
+                    c.fit.fit_seconds,
+                    c.external.fit_seconds
+                );
+                rows.push(c);
+            }
+            Err(error) => println!("| {name} | failed: {error} | | | |"),
+        }
+    }
+    if rows.len() > 1 {
+        let summary = |f: &dyn Fn(&Comparison) -> f64| {
+            let values: Vec<f64> = rows.iter().map(f).collect();
+            let mean = values.iter().sum::<f64>() / values.len() as f64;
+            let low = values.iter().copied().fold(f64::INFINITY, f64::min);
+            let high = values.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+            (mean, low, high)
+        };
+        let cell = |f: &dyn Fn(&Comparison) -> f64, decimals: usize| {
+            let (mean, low, high) = summary(f);
+            format!("{mean:.decimals$} ({low:.decimals$}–{high:.decimals$})")
+        };
+        let mean_of = |f: &dyn Fn(&Comparison) -> f64| summary(f).0;
+        let worse = rows
+            .iter()
+            .filter(|c| c.fit.segment_direction_deg > c.external.segment_direction_deg)
+            .count();
+        println!(
+            "| **mean (range)** | {} / {} / {} | {} / {} / {} | {:.2} / {:.2} / {:.2} | {:.2} / {:.2} |",
+            cell(&|c| c.fit.segment_direction_deg, 2),
+            cell(&|c| c.fit.pa_mpjpe_mm, 0),
+            cell(&|c| c.fit.root_relative_mpjpe_mm, 0),
+            cell(&|c| c.external.segment_direction_deg, 2),
+            cell(&|c| c.external.pa_mpjpe_mm, 0),
+            cell(&|c| c.external.root_relative_mpjpe_mm, 0),
+            mean_of(&|c| c.fit.segment_direction_deg)
+                / mean_of(&|c| c.external.segment_direction_deg),
+            mean_of(&|c| c.fit.pa_mpjpe_mm) / mean_of(&|c| c.external.pa_mpjpe_mm),
+            mean_of(&|c| c.fit.root_relative_mpjpe_mm)
+                / mean_of(&|c| c.external.root_relative_mpjpe_mm),
+            mean_of(&|c| c.fit.fit_seconds),
+            mean_of(&|c| c.external.fit_seconds),
+        );
+        println!();
+        println!(
+            "Takes where the fit's segment direction is worse than {other}'s: {worse} of {}.",
+            rows.len()
+        );
     }
     Ok(())
 }
