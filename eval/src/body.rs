@@ -48,6 +48,8 @@ pub struct BodyEvalSettings {
     /// At most this many key-frames (the first ones).
     pub max_keyframes: usize,
     pub seed: u64,
+    /// Give the performer's true stature (`height_m`), as a user who measured it would.
+    pub stature_given: bool,
 }
 
 impl Default for BodyEvalSettings {
@@ -63,6 +65,7 @@ impl Default for BodyEvalSettings {
             person_height_px: (220.0, 380.0),
             max_keyframes: 60,
             seed: 1,
+            stature_given: false,
         }
     }
 }
@@ -104,6 +107,8 @@ pub struct BodyEvalReport {
     pub exported_angles_within_3deg: f64,
     pub stature_true_m: f64,
     pub stature_fitted_m: f64,
+    /// Mean over the bones of |fitted length / the capture's length − 1|, per cent.
+    pub bone_length_error_pct: f64,
     pub fit_seconds: f64,
 }
 
@@ -146,12 +151,34 @@ pub fn evaluate_bvh(
         };
         errors.add(&fitted, &scenario.truth[k]);
     }
-    Ok(errors.report(
+    let mut report = errors.report(
         scenario.keyframe_indices.len(),
         scenario.stature_true_m,
         actor.fit.stature_m,
         fit_seconds,
-    ))
+    );
+    report.bone_length_error_pct = bone_length_error_pct(&scenario, &actor.fit.lengths);
+    Ok(report)
+}
+
+/// Mean over the bones of |fitted / true − 1| (per cent), the true lengths being the
+/// capture's mean over the key-frames.
+fn bone_length_error_pct(
+    scenario: &BodyScenario,
+    fitted: &mocap_annotator::body::BoneLengths,
+) -> f64 {
+    let frames: Vec<[Point3<f64>; Joint::COUNT]> = scenario
+        .keyframe_indices
+        .iter()
+        .map(|&k| scenario.truth[k])
+        .collect();
+    let truth = mocap_annotator::body::skeleton::lengths_from_joints(&frames);
+    let errors: Vec<f64> = Bone::ALL
+        .iter()
+        .map(|&bone| (fitted.get(bone) / truth.get(bone) - 1.0).abs())
+        .filter(|e| e.is_finite())
+        .collect();
+    100.0 * errors.iter().sum::<f64>() / errors.len().max(1) as f64
 }
 
 /// One take scored twice on the same draws: the fit and an external solver, each over the
@@ -323,7 +350,7 @@ pub fn body_scenario(
         id: "performer".into(),
         name: None,
         color: None,
-        height_m: None,
+        height_m: settings.stature_given.then_some(stature_true),
         skeleton: None,
         bone_lengths_m: Default::default(),
         extra: Default::default(),
@@ -671,6 +698,7 @@ impl Errors {
             table1_mean_deg: mean(&all),
             stature_true_m: stature_true,
             stature_fitted_m: stature_fitted,
+            bone_length_error_pct: f64::NAN,
             fit_seconds,
         }
     }

@@ -101,10 +101,7 @@ pub fn solve_external(
 }
 
 /// The joints CSV's rows of one actor, by frame (spec "joints CSV").
-pub fn parse_joints_csv(
-    text: &str,
-    actor: Option<&str>,
-) -> Result<JointsByFrame, EvalError> {
+pub fn parse_joints_csv(text: &str, actor: Option<&str>) -> Result<JointsByFrame, EvalError> {
     let bad =
         |line: usize, what: String| EvalError::External(format!("joints CSV, line {line}: {what}"));
     let mut reader = csv::ReaderBuilder::new()

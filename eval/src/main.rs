@@ -29,6 +29,9 @@ struct EvalArgs {
     /// Give no depth hints.
     #[arg(long)]
     no_hints: bool,
+    /// Give the performer's true stature (`height_m`).
+    #[arg(long)]
+    stature: bool,
     /// Frames between key-frames (at 30 fps).
     #[arg(long, default_value_t = 10)]
     keyframe_step: usize,
@@ -109,6 +112,7 @@ fn eval_settings(args: &EvalArgs) -> mocap_annotator_eval::body::BodyEvalSetting
         keyframe_step: args.keyframe_step,
         joint_noise_px: args.joint_noise,
         seed: args.seed,
+        stature_given: args.stature,
         ..BodyEvalSettings::default()
     }
 }
@@ -196,16 +200,16 @@ fn eval_bvh(args: &EvalArgs) -> Result<()> {
         return eval_inbetweens(args, &settings);
     }
     println!(
-        "| take | key-frames | MPJPE mm | PA-MPJPE mm | root-relative mm | segment direction ° | Table-1 mean ° | exported angles ° (within 3°) | stature true / fitted m | fit s |"
+        "| take | key-frames | MPJPE mm | PA-MPJPE mm | root-relative mm | segment direction ° | Table-1 mean ° | exported angles ° (within 3°) | stature true / fitted m | bone lengths ± % | fit s |"
     );
-    println!("|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|");
+    println!("|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|");
     let mut rows = Vec::new();
     for path in &args.bvh {
         let (name, motion) = read_bvh_take(path)?;
         match evaluate_bvh(&motion, &settings) {
             Ok(r) => {
                 println!(
-                    "| {name} | {} | {:.1} | {:.1} | {:.1} | {:.2} | {:.2} | {:.2} ({:.0} %) | {:.2} / {:.2} | {:.2} |",
+                    "| {name} | {} | {:.1} | {:.1} | {:.1} | {:.2} | {:.2} | {:.2} ({:.0} %) | {:.2} / {:.2} | {:.1} | {:.2} |",
                     r.keyframes,
                     r.mpjpe_mm,
                     r.pa_mpjpe_mm,
@@ -216,11 +220,12 @@ fn eval_bvh(args: &EvalArgs) -> Result<()> {
                     100.0 * r.exported_angles_within_3deg,
                     r.stature_true_m,
                     r.stature_fitted_m,
+                    r.bone_length_error_pct,
                     r.fit_seconds
                 );
                 rows.push(r);
             }
-            Err(error) => println!("| {name} | failed: {error} | | | | | | | | |"),
+            Err(error) => println!("| {name} | failed: {error} | | | | | | | | | |"),
         }
     }
     if rows.len() > 1 {
@@ -228,14 +233,15 @@ fn eval_bvh(args: &EvalArgs) -> Result<()> {
             rows.iter().map(f).sum::<f64>() / rows.len() as f64
         };
         println!(
-            "| **mean** | | {:.1} | {:.1} | {:.1} | {:.2} | {:.2} | {:.2} ({:.0} %) | | |",
+            "| **mean** | | {:.1} | {:.1} | {:.1} | {:.2} | {:.2} | {:.2} ({:.0} %) | | {:.1} | |",
             mean(&|r| r.mpjpe_mm),
             mean(&|r| r.pa_mpjpe_mm),
             mean(&|r| r.root_relative_mpjpe_mm),
             mean(&|r| r.segment_direction_deg),
             mean(&|r| r.table1_mean_deg),
             mean(&|r| r.exported_angles_mean_deg),
-            100.0 * mean(&|r| r.exported_angles_within_3deg)
+            100.0 * mean(&|r| r.exported_angles_within_3deg),
+            mean(&|r| r.bone_length_error_pct)
         );
     }
     if let Some(first) = rows.first() {

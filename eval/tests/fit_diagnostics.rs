@@ -23,7 +23,7 @@ fn print(take: &str, r: &VariantReport) {
     );
     let b: Vec<String> = [
         "reproj", "hint", "floor", "contact", "limits", "spine", "clav", "gauge", "lenprior",
-        "ankle", "network",
+        "ankle", "network", "one-view",
     ]
     .iter()
     .zip(r.breakdown)

@@ -19,7 +19,7 @@ use super::robust::smooth_hinge;
 use super::skeleton::{Bone, Pose};
 
 /// How many residuals [`limit_residuals`] writes.
-pub const LIMIT_RESIDUALS: usize = 20;
+pub const LIMIT_RESIDUALS: usize = 22;
 
 /// The amount by which `value` leaves `[low, high]` (degrees), in units of 10°.
 fn outside(value_deg: f64, low: f64, high: f64) -> f64 {
@@ -44,7 +44,7 @@ pub fn swing(from: &Vector3<f64>, to: &Vector3<f64>) -> Rotation3<f64> {
 }
 
 /// Writes the [`LIMIT_RESIDUALS`] joint-limit residuals of a pose into `out`: the trunk's
-/// 3, the head's 1, each arm's 3 (left, right) and each leg's 5 (left, right). The fit
+/// 3, the head's 1, each arm's 3 (left, right) and each leg's 6 (left, right). The fit
 /// evaluates the parts separately (each reads only its own bones, which keeps its numeric
 /// Jacobians cheap).
 pub fn limit_residuals(pose: &Pose, out: &mut [f64]) {
@@ -60,9 +60,9 @@ pub fn limit_residuals(pose: &Pose, out: &mut [f64]) {
             &pose.direction(hand),
         ));
     }
-    for (slot, side) in [(10, Side::Left), (15, Side::Right)] {
+    for (slot, side) in [(10, Side::Left), (16, Side::Right)] {
         let [thigh, shank, foot] = side.leg();
-        all[slot..slot + 5].copy_from_slice(&leg_limit_residuals(
+        all[slot..slot + 6].copy_from_slice(&leg_limit_residuals(
             side,
             &pose.pelvis,
             &pose.direction(thigh),
@@ -154,15 +154,21 @@ pub fn arm_limit_residuals(
 
 /// One leg from its bones' world directions: the hip's flexion and abduction (the thigh in
 /// the pelvis frame), the knee's flexion up to 150° and no hyperextension beyond 10° (the
-/// shank in the thigh frame carried from the pelvis), the ankle between 45° and 150°.
+/// shank in the thigh frame carried from the pelvis), the ankle between 45° and 150°, and
+/// the foot's heading in the pelvis frame between 40° inward and 70° outward (the hip's and
+/// knee's axial rotation together: a foot does not point backwards of its pelvis), weighed
+/// by how horizontal the foot is (its heading is undefined when it points down).
 pub fn leg_limit_residuals(
     side: Side,
     pelvis: &Rotation3<f64>,
     thigh: &Vector3<f64>,
     shank: &Vector3<f64>,
     foot: &Vector3<f64>,
-) -> [f64; 5] {
+) -> [f64; 6] {
     let t = pelvis.inverse() * thigh;
+    let f = pelvis.inverse() * foot;
+    let horizontal = f.x.hypot(f.y);
+    let heading = (side.outward() * f.x).atan2(f.y).to_degrees();
     let hip_flexion = t.y.atan2(-t.z).to_degrees();
     let abduction = (side.outward() * t.x).clamp(-1.0, 1.0).asin().to_degrees();
     let thigh_frame = pelvis * swing(&-Vector3::z(), &t);
@@ -174,6 +180,7 @@ pub fn leg_limit_residuals(
         outside(angle_deg(thigh, shank), 0.0, 150.0),
         outside(forward, -90.0, 10.0),
         outside(angle_deg(shank, foot), 45.0, 150.0),
+        horizontal * outside(heading, -40.0, 70.0),
     ]
 }
 

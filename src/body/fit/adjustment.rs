@@ -4,6 +4,7 @@
 //! [`crate::geometry::least_squares`]); and the cost, whole or split by term, for the
 //! diagnostics.
 
+use super::one_view::add_one_view_blocks;
 use super::parameters::{
     GLOBAL_PARAMETERS, LN_STATURE, POSE_PARAMETERS, global_parameters, lengths_from_parameters,
     pose_from_parameters, pose_to_parameters,
@@ -60,6 +61,7 @@ fn add_keyframe_blocks<'a>(
         terms.push(Term::Observation);
     }
     terms.extend(add_pose_only_blocks(problem, offset));
+    terms.extend(add_one_view_blocks(problem, offset, observations));
     if let Some(prior) = &observations.prior {
         terms.extend(add_direction_prior_blocks(problem, offset, prior));
     }
@@ -160,18 +162,18 @@ pub fn total_cost(
 
 /// The bundle adjustment's cost split by kind: reprojection, depth hints, below the floor,
 /// ankle contact, joint limits, spine, clavicles, the direction gauge, the length priors,
-/// the ankles' prior, the network's directions.
+/// the ankles' prior, the network's directions, the one-view priors.
 pub fn cost_breakdown(
     observations: &[KeyframeObservations],
     settings: &FitSettings,
     lengths: &BoneLengths,
     stature: f64,
     poses: &[Pose],
-) -> [f64; 11] {
+) -> [f64; 12] {
     let mut ordered: Vec<&KeyframeObservations> = observations.iter().collect();
     ordered.sort_by_key(|o| o.frame);
     let global = global_parameters(lengths, stature);
-    let mut out = [0.0; 11];
+    let mut out = [0.0; 12];
     let mut priors = [0.0; LENGTH_PRIOR_RESIDUALS];
     length_prior_residuals(&global, settings, &mut priors);
     out[8] = priors.iter().map(|r| r * r).sum();
@@ -195,6 +197,7 @@ pub fn cost_breakdown(
                 Term::Gauge => out[7] += sq(&r),
                 Term::Ankle => out[9] += sq(&r),
                 Term::Network => out[10] += sq(&r),
+                Term::OneView => out[11] += sq(&r),
             }
         }
     }

@@ -28,6 +28,7 @@
 
 mod adjustment;
 mod mirrors;
+mod one_view;
 mod parameters;
 mod placement;
 mod priors;

@@ -29,6 +29,9 @@ pub(super) enum Term {
     Ankle,
     /// A pose network's bone directions ([`super::DirectionPrior`]).
     Network,
+    /// The priors of a key-frame seen by one camera: the bones' extent along the line of
+    /// sight and the trunk upright ([`super::one_view`]).
+    OneView,
 }
 
 /// Standard deviation of ln(bone length) around the default proportions of the stature.
@@ -165,7 +168,7 @@ pub(super) fn add_pose_only_blocks(
         });
         let leg = side.leg();
         terms.push(Term::Limits);
-        problem.add_hinge_block(with_directions(pelvis(), &leg), 5, move |p, r| {
+        problem.add_hinge_block(with_directions(pelvis(), &leg), 6, move |p, r| {
             let [thigh, shank, foot] = three(p);
             r.copy_from_slice(&leg_limit_residuals(
                 side,
@@ -243,6 +246,6 @@ pub(super) fn add_direction_prior_blocks<'a>(
 }
 
 /// A residual whose square is Cauchy's loss ln(1 + x²), with the sign of x.
-fn cauchy(x: f64) -> f64 {
+pub(super) fn cauchy(x: f64) -> f64 {
     x.signum() * x.mul_add(x, 1.0).ln().sqrt()
 }
