@@ -50,6 +50,9 @@ pub struct BodyEvalSettings {
     pub seed: u64,
     /// Give the performer's true stature (`height_m`), as a user who measured it would.
     pub stature_given: bool,
+    /// Solve without hints, then give the hints the fit asks for (its uncertain sides) and
+    /// solve again, as a user answering the window's marks would.
+    pub hints_where_uncertain: bool,
 }
 
 impl Default for BodyEvalSettings {
@@ -66,6 +69,7 @@ impl Default for BodyEvalSettings {
             max_keyframes: 60,
             seed: 1,
             stature_given: false,
+            hints_where_uncertain: false,
         }
     }
 }
@@ -109,7 +113,22 @@ pub struct BodyEvalReport {
     pub stature_fitted_m: f64,
     /// Mean over the bones of |fitted length / the capture's length − 1|, per cent.
     pub bone_length_error_pct: f64,
+    /// The bones the fit marks as of uncertain side, against the truth.
+    pub uncertain_sides: UncertainSides,
+    /// Depth hints in the project: given where the fit asked for them
+    /// (`hints_where_uncertain`), else all the scenario gave.
+    pub hints_given: usize,
     pub fit_seconds: f64,
+}
+
+/// The bones (over the key-frames) the fit marks as of uncertain side, and how often a bone
+/// is more than 45° off the truth where marked and where not.
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct UncertainSides {
+    pub bones: usize,
+    pub marked: usize,
+    pub wrong_when_marked: f64,
+    pub wrong_when_unmarked: f64,
 }
 
 const IMAGE_WIDTH: f64 = 1920.0;
@@ -133,10 +152,16 @@ pub fn evaluate_bvh(
     motion: &BvhMotion,
     settings: &BodyEvalSettings,
 ) -> Result<BodyEvalReport, EvalError> {
-    let scenario = body_scenario(motion, settings)?;
+    let mut scenario = body_scenario(motion, settings)?;
     let started = std::time::Instant::now();
-    let solution = solve_project(&scenario.project, &scenario.clip)
+    let mut solution = solve_project(&scenario.project, &scenario.clip)
         .map_err(|e| EvalError::Solve(format!("{e}: {}", source_chain(&e))))?;
+    let mut hints_given = 0;
+    if settings.hints_where_uncertain {
+        hints_given = answer_uncertain_sides(&mut scenario, &solution, settings);
+        solution = solve_project(&scenario.project, &scenario.clip)
+            .map_err(|e| EvalError::Solve(format!("{e}: {}", source_chain(&e))))?;
+    }
     let fit_seconds = started.elapsed().as_secs_f64();
     let actor = solution
         .actors
@@ -158,7 +183,96 @@ pub fn evaluate_bvh(
         fit_seconds,
     );
     report.bone_length_error_pct = bone_length_error_pct(&scenario, &actor.fit.lengths);
+    report.uncertain_sides = uncertain_sides(&scenario, actor);
+    report.hints_given = if settings.hints_where_uncertain {
+        hints_given
+    } else {
+        scenario
+            .project
+            .keyframes
+            .iter()
+            .flat_map(|k| k.actors.values())
+            .flat_map(|m| m.joints.values())
+            .filter(|mark| mark.depth.is_some())
+            .count()
+    };
     Ok(report)
+}
+
+/// Gives a depth hint on the child joint of every bone the solution marks as of uncertain
+/// side, where the truth has one (more than the hint threshold nearer or farther than its
+/// parent); returns how many were given.
+fn answer_uncertain_sides(
+    scenario: &mut BodyScenario,
+    solution: &mocap_annotator::motion::Solution,
+    settings: &BodyEvalSettings,
+) -> usize {
+    let mut given = 0;
+    let Some(actor) = solution.actors.first() else {
+        return 0;
+    };
+    for fit in &actor.fit.keyframes {
+        let frame = fit.frame as usize;
+        let (Some(camera), Some(truth)) = (scenario.cameras.get(frame), scenario.truth.get(frame))
+        else {
+            continue;
+        };
+        let Some(keyframe) = scenario
+            .project
+            .keyframes
+            .iter_mut()
+            .find(|k| k.frame == fit.frame)
+        else {
+            continue;
+        };
+        let Some(marks) = keyframe.actors.get_mut("performer") else {
+            continue;
+        };
+        for bone in &fit.guessed {
+            let child = bone.joints().1;
+            let Some(mark) = marks.joints.get_mut(child.name()) else {
+                continue;
+            };
+            if mark.depth.is_none() {
+                mark.depth = depth_hint(camera, truth, child, settings.hint_threshold_m);
+                given += usize::from(mark.depth.is_some());
+            }
+        }
+    }
+    given
+}
+
+/// The fit's uncertain sides against the truth: how many bones it marks uncertain and how
+/// often a bone is more than 45° off, marked or not.
+fn uncertain_sides(
+    scenario: &BodyScenario,
+    actor: &mocap_annotator::motion::ActorSolution,
+) -> UncertainSides {
+    let mut counts = UncertainSides::default();
+    let (mut wrong_marked, mut wrong_unmarked, mut unmarked) = (0usize, 0usize, 0usize);
+    for k in &actor.fit.keyframes {
+        let frame = k.frame as usize;
+        let (Some(fitted), Some(truth)) = (actor.joints(frame), scenario.truth.get(frame)) else {
+            continue;
+        };
+        for bone in Bone::ALL {
+            let (a, b) = bone.joints();
+            let df = (fitted[b.index()] - fitted[a.index()]).normalize();
+            let dt = (truth[b.index()] - truth[a.index()]).normalize();
+            let wrong = df.dot(&dt) < std::f64::consts::FRAC_1_SQRT_2;
+            counts.bones += 1;
+            if k.guessed.contains(&bone) {
+                counts.marked += 1;
+                wrong_marked += usize::from(wrong);
+            } else {
+                unmarked += 1;
+                wrong_unmarked += usize::from(wrong);
+            }
+        }
+    }
+    counts.wrong_when_marked = wrong_marked as f64 / counts.marked.max(1) as f64;
+    counts.wrong_when_unmarked = wrong_unmarked as f64 / unmarked.max(1) as f64;
+    counts
 }
 
 /// Mean over the bones of |fitted / true − 1| (per cent), the true lengths being the
@@ -699,6 +813,8 @@ impl Errors {
             stature_true_m: stature_true,
             stature_fitted_m: stature_fitted,
             bone_length_error_pct: f64::NAN,
+            uncertain_sides: UncertainSides::default(),
+            hints_given: 0,
             fit_seconds,
         }
     }

@@ -32,6 +32,9 @@ struct EvalArgs {
     /// Give the performer's true stature (`height_m`).
     #[arg(long)]
     stature: bool,
+    /// Solve without hints, give the hints the fit asks for (its uncertain sides), solve again.
+    #[arg(long, conflicts_with = "no_hints")]
+    hints_where_uncertain: bool,
     /// Frames between key-frames (at 30 fps).
     #[arg(long, default_value_t = 10)]
     keyframe_step: usize,
@@ -108,7 +111,8 @@ fn eval_settings(args: &EvalArgs) -> mocap_annotator_eval::body::BodyEvalSetting
             EvalCamera::Static => CameraMode::Static,
             EvalCamera::Panzoom => CameraMode::PanZoom,
         },
-        depth_hints: !args.no_hints,
+        depth_hints: !args.no_hints && !args.hints_where_uncertain,
+        hints_where_uncertain: args.hints_where_uncertain,
         keyframe_step: args.keyframe_step,
         joint_noise_px: args.joint_noise,
         seed: args.seed,
@@ -242,6 +246,23 @@ fn eval_bvh(args: &EvalArgs) -> Result<()> {
             mean(&|r| r.exported_angles_mean_deg),
             100.0 * mean(&|r| r.exported_angles_within_3deg),
             mean(&|r| r.bone_length_error_pct)
+        );
+    }
+    let hints: usize = rows.iter().map(|r| r.hints_given).sum();
+    println!();
+    println!("Depth hints in the projects: {hints} over the takes.");
+    let marked: usize = rows.iter().map(|r| r.uncertain_sides.marked).sum();
+    let bones: usize = rows.iter().map(|r| r.uncertain_sides.bones).sum();
+    if bones > 0 {
+        let share = |f: &dyn Fn(&mocap_annotator_eval::body::UncertainSides) -> f64| {
+            rows.iter().map(|r| f(&r.uncertain_sides)).sum::<f64>() / rows.len() as f64
+        };
+        println!();
+        println!(
+            "Sides marked uncertain: {marked} of {bones} bones ({:.1} %); more than 45° off: {:.1} % of those marked, {:.1} % of the others (mean over the takes).",
+            100.0 * marked as f64 / bones as f64,
+            100.0 * share(&|u| u.wrong_when_marked),
+            100.0 * share(&|u| u.wrong_when_unmarked)
         );
     }
     if let Some(first) = rows.first() {

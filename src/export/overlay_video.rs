@@ -53,7 +53,10 @@ pub fn write_overlay_video(
         clip.fps,
         clip.pixel_aspect,
     )?;
-    let style = OverlayStyle::default();
+    let style = OverlayStyle {
+        mark_uncertain_sides: false,
+        ..OverlayStyle::default()
+    };
     let image = [clip.width as f32, clip.height as f32];
     let result = (|| {
         for frame in 0..clip.frame_count {

@@ -40,7 +40,12 @@ pub fn refit_edited_keyframe(
         Some(observation) => {
             let existing = actor.fit.keyframes.iter().position(|k| k.frame == frame);
             let start = existing.map(|i| actor.fit.keyframes[i].pose);
-            let refit = refit_keyframe(&actor.fit, observation, start.as_ref())?;
+            let mut refit = refit_keyframe(&actor.fit, observation, start.as_ref())?;
+            // The uncertain sides stay as the last full solve measured them until the next
+            // one (which follows) measures them again.
+            if let Some(i) = existing {
+                refit.guessed.clone_from(&actor.fit.keyframes[i].guessed);
+            }
             if !refit
                 .pose
                 .pelvis_position

@@ -23,6 +23,8 @@ pub const CLICKED_COLOR: [f32; 4] = [1.0, 1.0, 1.0, 1.0];
 pub const OCCLUDED_COLOR: [f32; 4] = [0.6, 0.6, 0.6, 1.0];
 pub const TRACKED_COLOR: [f32; 4] = [0.3, 0.95, 1.0, 1.0];
 pub const HIGHLIGHT_COLOR: [f32; 4] = [1.0, 1.0, 0.0, 1.0];
+/// A bone whose side in depth the fit could not settle (a depth hint would).
+pub const UNCERTAIN_COLOR: [f32; 4] = [1.0, 0.55, 0.0, 1.0];
 
 /// An actor's colour: its `color` field ("#rrggbb", or the short and alpha forms egui
 /// reads) or the palette's.

@@ -1,8 +1,9 @@
 //! What the overlay shows on a frame of the video: the floor references as marked, a metric
 //! grid on the calibrated floor, and each actor's skeleton in its colour, every joint marked
 //! by where its value came from: a white ring where clicked (grey where occluded), a cyan
-//! centre where it follows a 2D track, smaller where it is only interpolated. The same
-//! primitives are drawn in the window and into the overlay video.
+//! centre where it follows a 2D track, smaller where it is only interpolated; an amber ring
+//! on a bone whose side in depth the fit could not settle (a depth hint there would). The
+//! same primitives are drawn in the window and into the overlay video.
 //!
 //! Each view's overlay shows that view's marks, through that view's camera, over the
 //! skeletons of the same instant (the first view's frame nearest to it).
@@ -16,7 +17,8 @@ use crate::project::{Project, ViewFrame};
 use crate::render::Primitive;
 
 use super::colors::{
-    CLICKED_COLOR, FLOOR_COLOR, GRID_COLOR, OCCLUDED_COLOR, TRACKED_COLOR, actor_color,
+    CLICKED_COLOR, FLOOR_COLOR, GRID_COLOR, OCCLUDED_COLOR, TRACKED_COLOR, UNCERTAIN_COLOR,
+    actor_color,
 };
 use super::skeletons::skeletons_at;
 
@@ -28,6 +30,9 @@ pub struct OverlayStyle {
     pub show_grid: bool,
     /// Half-size of the grid around the references, metres.
     pub grid_extent_m: f64,
+    /// Mark the bones whose side in depth is uncertain (an annotation aid: the window has
+    /// them, the exported overlay video not).
+    pub mark_uncertain_sides: bool,
 }
 
 impl Default for OverlayStyle {
@@ -37,6 +42,7 @@ impl Default for OverlayStyle {
             joint_diameter_px: 9.0,
             show_grid: true,
             grid_extent_m: 4.0,
+            mark_uncertain_sides: true,
         }
     }
 }
@@ -155,6 +161,24 @@ pub fn overlay_primitives<'a>(
                     project_segment(camera, &joints[p.index()], &joints[c.index()])
                 {
                     out.push(Primitive::line(a, b, style.bone_width_px, skeleton.color));
+                }
+            }
+            // A bone whose side in depth is uncertain: an amber ring at its middle.
+            let uncertain = if style.mark_uncertain_sides {
+                skeleton.uncertain.as_slice()
+            } else {
+                &[]
+            };
+            for bone in uncertain {
+                let (p, c) = bone.joints();
+                let middle =
+                    Point3::from((joints[p.index()].coords + joints[c.index()].coords) / 2.0);
+                if let Some(centre) = camera.project(&middle) {
+                    out.push(Primitive::ring(
+                        to_f32(centre),
+                        style.joint_diameter_px + 4.0,
+                        UNCERTAIN_COLOR,
+                    ));
                 }
             }
             for joint in Joint::ALL {

@@ -3,7 +3,7 @@
 
 use nalgebra::Point3;
 
-use crate::body::Joint;
+use crate::body::{Bone, Joint};
 use crate::motion::{JointOrigin, PoseSource, Solution};
 use crate::project::Project;
 
@@ -21,6 +21,8 @@ pub struct DrawnSkeleton {
     pub origins: Option<[JointOrigin; Joint::COUNT]>,
     /// The frame is an in-between (interpolated, unless its traces say otherwise).
     pub inbetween: bool,
+    /// On a key-frame, the bones whose side in depth the fit could not settle.
+    pub uncertain: Vec<Bone>,
 }
 
 impl DrawnSkeleton {
@@ -66,6 +68,13 @@ pub fn skeletons_at(
                     .poses
                     .get(frame as usize)
                     .is_some_and(|(_, source)| *source == PoseSource::Inbetween),
+                uncertain: actor
+                    .fit
+                    .keyframes
+                    .iter()
+                    .find(|k| k.frame == frame)
+                    .map(|k| k.guessed.clone())
+                    .unwrap_or_default(),
             })
         })
         .collect()

@@ -1,4 +1,5 @@
-//! The timeline: key-frames, shot cuts, the in-betweens' quality strip, scrubbing and playback controls.
+//! The timeline: key-frames, shot cuts, the in-betweens' quality strip (an amber dot over a
+//! key-frame whose fit left a bone's side in depth uncertain), scrubbing and playback controls.
 
 use crate::app::*;
 
@@ -147,6 +148,14 @@ impl AnnotatorApp {
                         0.0,
                         color,
                     );
+                    // Sides the fit could not settle: an amber dot above the tick.
+                    if !k.guessed.is_empty() {
+                        painter.circle_filled(
+                            Pos2::new(x, strip.top() - 4.0),
+                            3.0,
+                            Color32::from_rgb(255, 140, 0),
+                        );
+                    }
                 }
             }
         }

@@ -141,6 +141,18 @@ impl AnnotatorApp {
         {
             let next = tools::next_joint_to_place(&project, at, &actor.id);
             let marks = tools::actor_marks(&project, at, &actor.id);
+            // The joints whose bone's side in depth the fit left uncertain (first view only:
+            // the fit's key-frames are on its clock).
+            let uncertain: Vec<Joint> = if at.is_main_view() {
+                self.solution
+                    .as_ref()
+                    .and_then(|s| s.actors.iter().find(|a| a.actor_id == actor.id))
+                    .and_then(|a| a.fit.keyframes.iter().find(|k| k.frame == at.frame))
+                    .map(|k| k.guessed.iter().map(|bone| bone.joints().1).collect())
+                    .unwrap_or_default()
+            } else {
+                Vec::new()
+            };
             ui.label("Joints on this frame:");
             egui::Grid::new("joints")
                 .num_columns(2)
@@ -171,7 +183,19 @@ impl AnnotatorApp {
                                 s
                             }
                         };
-                        ui.label(state);
+                        if uncertain.contains(&joint) && mark.is_some_and(|m| m.depth.is_none()) {
+                            ui.horizontal(|ui| {
+                                ui.label(state);
+                                ui.label(
+                                    egui::RichText::new("side?").color(Color32::from_rgb(255, 140, 0)),
+                                )
+                                .on_hover_text(
+                                    "The fit could not tell whether this joint is nearer or farther than its parent: select it and press D (nearer, farther) to settle it",
+                                );
+                            });
+                        } else {
+                            ui.label(state);
+                        }
                         ui.end_row();
                     }
                 });

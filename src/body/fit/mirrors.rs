@@ -94,14 +94,30 @@ fn mirrored_trunk(pose: &Pose, lengths: &BoneLengths, camera: &PinholeCamera) ->
     out
 }
 
+/// How close the cost of a bone's other side may come to its chosen side's for the side to
+/// count as uncertain: a cost is a sum of squared residuals in σ, so 4 is a likelihood ratio
+/// of e² ≈ 7 (the chosen side about 88 % likely against its mirror).
+pub const UNCERTAIN_SIDE_COST: f64 = 4.0;
+
+/// What the mirror pass did to one key-frame.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub(super) struct MirrorTrials {
+    /// Whether any side changed.
+    pub changed: bool,
+    /// The limb bones without a depth hint whose other side costs less than
+    /// [`UNCERTAIN_SIDE_COST`] more than the side kept.
+    pub uncertain: Vec<Bone>,
+}
+
 /// Tries the mirror side of the trunk and of every limb bone of one key-frame's pose, each
-/// refined with the lengths fixed, and keeps what lowers the cost; whether anything changed.
+/// refined with the lengths fixed, and keeps what lowers the cost.
 pub(super) fn try_mirrors(
     observation: &KeyframeObservations,
     global: &[f64],
     lengths: &BoneLengths,
     pose: &mut Pose,
-) -> bool {
+) -> MirrorTrials {
+    let mut uncertain = Vec::new();
     let mut changed = false;
     let (_, mut best_cost) = refine_keyframe(observation, global, pose, 0);
     // The trunk's mirrors first (the trunk is nearly planar, so its lean in depth is
@@ -128,11 +144,17 @@ pub(super) fn try_mirrors(
             continue;
         }
         let (candidate, cost) = refine_keyframe(observation, global, &flipped, 10);
+        let hinted = observation
+            .views()
+            .any(|view| view.joints[bone.joints().1.index()].is_some_and(|o| o.depth.is_some()));
+        if !hinted && (cost - best_cost).abs() < UNCERTAIN_SIDE_COST {
+            uncertain.push(bone);
+        }
         if cost < best_cost {
             *pose = candidate;
             best_cost = cost;
             changed = true;
         }
     }
-    changed
+    MirrorTrials { changed, uncertain }
 }

@@ -44,6 +44,7 @@ use crate::parallel::map_on_cores;
 
 use adjustment::{adjust, refine_keyframe};
 pub use adjustment::{cost_breakdown, total_cost};
+pub use mirrors::UNCERTAIN_SIDE_COST;
 use mirrors::try_mirrors;
 use parameters::{LN_STATURE, global_parameters, lengths_from_parameters};
 use placement::{initial_pose, initial_poses, triangulated_lengths};
@@ -189,7 +190,9 @@ pub struct KeyframeFit {
     pub frame: u64,
     pub evidence: Evidence,
     pub pose: Pose,
-    /// Bones whose mirror side was settled without a hint, both sides being plausible.
+    /// Bones whose side in depth is uncertain: settled without a hint, and the other side
+    /// costs less than [`UNCERTAIN_SIDE_COST`] more (the mirror pass's measure; without that
+    /// pass, both sides were plausible at placement). A depth hint there would settle it.
     pub guessed: Vec<Bone>,
     /// Image distance between each projected joint and its click (None where unmarked).
     pub reprojection_px: [Option<f64>; Joint::COUNT],
@@ -301,16 +304,20 @@ pub fn fit_actor_with(
     // lengths are fixed here), so the key-frames are shared among the cores (the same
     // result as one by one).
     let lengths = lengths_from_parameters(&global);
+    let mut guessed = guessed;
     let changed = !experiment.no_flips && {
         let tried = map_on_cores(observations.len(), |k| {
             let mut pose = fitted[k];
-            let changed = try_mirrors(&observations[k], &global, &lengths, &mut pose);
-            (pose, changed)
+            let trials = try_mirrors(&observations[k], &global, &lengths, &mut pose);
+            (pose, trials)
         });
         let mut any = false;
-        for (pose, (tried_pose, changed)) in fitted.iter_mut().zip(tried) {
+        for ((pose, guessed), (tried_pose, trials)) in
+            fitted.iter_mut().zip(guessed.iter_mut()).zip(tried)
+        {
             *pose = tried_pose;
-            any |= changed;
+            *guessed = trials.uncertain;
+            any |= trials.changed;
         }
         any
     };

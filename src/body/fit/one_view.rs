@@ -8,9 +8,10 @@
 //! - **least depth**: each limb bone's component along its parent's line of sight, in σ
 //!   ([`LEAST_DEPTH_SIGMA`]). Summed over the key-frames it also keeps the lengths from
 //!   growing where the clicks do not bound them (a longer bone must tilt out of the plane).
-//!   A bone whose child has a depth hint is left to the hint; in a key-frame where the user
-//!   gave hints, a bone without one is taken to be near its parent's depth (a hint says
-//!   "clearly nearer / farther", so its absence says "not clearly": [`HINTED_SIGMA`]);
+//!   A bone whose child has a depth hint is left to the hint; in a key-frame the user hinted
+//!   throughout ([`HINTED_SHARE`]), a bone without one is taken to be near its parent's depth
+//!   (a hint says "clearly nearer / farther", so its absence says "not clearly":
+//!   [`HINTED_SIGMA`]);
 //! - **upright**: the chest's axis near the vertical (Cauchy-robust, [`UPRIGHT_SIGMA_DEG`]),
 //!   so that the planar trunk's lean in depth goes to the upright side where the trunk's
 //!   seven clicks leave it open, without resisting a bend the clicks show.
@@ -39,8 +40,14 @@ use crate::geometry::rotation::rotation_from_vector;
 /// angle out of the image plane.
 pub(super) const LEAST_DEPTH_SIGMA: f64 = 0.3;
 
-/// [`LEAST_DEPTH_SIGMA`] for a bone without a hint in a key-frame where the user gave hints.
+/// [`LEAST_DEPTH_SIGMA`] for a bone without a hint in a key-frame the user hinted throughout.
 pub(super) const HINTED_SIGMA: f64 = 0.1;
+
+/// A key-frame is taken as hinted throughout where the user hinted at least this share of its
+/// limb bones (6 of 15): then a bone without a hint is one that was not clearly out of the
+/// plane. Where the user answered only the fit's uncertain sides (a few bones), the absence
+/// of a hint says nothing, and the bones keep [`LEAST_DEPTH_SIGMA`].
+pub(super) const HINTED_SHARE: f64 = 0.4;
 
 /// The chest's angle from the vertical that costs one σ (Cauchy: a bend of 60° costs
 /// ln 5 ≈ 1.6, not 4).
@@ -83,11 +90,13 @@ pub(super) fn add_one_view_blocks(
         r[0] = cauchy(angle_deg / UPRIGHT_SIGMA_DEG);
     });
 
-    let hinted = observations
+    let hints = observations
         .joints
         .iter()
         .flatten()
-        .any(|o| o.depth.is_some());
+        .filter(|o| o.depth.is_some())
+        .count();
+    let hinted = hints > 0 && hints as f64 >= HINTED_SHARE * LIMB_BONES.len() as f64;
     let sigma = if hinted {
         HINTED_SIGMA
     } else {
