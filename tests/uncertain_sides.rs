@@ -6,7 +6,7 @@
 
 use std::path::Path;
 
-use mocap_annotator::motion::solve_project;
+use mocap_annotator::motion::{Solution, solve_project};
 use mocap_annotator::project::{DepthHint, Project, load_project};
 use mocap_annotator::scene::colors::UNCERTAIN_COLOR;
 use mocap_annotator::scene::{OverlayStyle, overlay_primitives};
@@ -19,9 +19,8 @@ fn demo() -> Project {
     load_project(path).unwrap()
 }
 
-fn amber_rings(project: &Project, frame: u64, style: &OverlayStyle) -> usize {
-    let solution = solve_project(project, &project.clip().unwrap()).unwrap();
-    overlay_primitives(project, Some(&solution), frame, frame, style)
+fn amber_rings(project: &Project, solution: &Solution, frame: u64, style: &OverlayStyle) -> usize {
+    overlay_primitives(project, Some(solution), frame, frame, style)
         .iter()
         .filter(|p| p.color == UNCERTAIN_COLOR)
         .count()
@@ -43,12 +42,15 @@ fn uncertain_sides_are_marked_in_the_window_and_a_hint_settles_them() {
     let bones = keyframe.guessed.clone();
 
     let window = OverlayStyle::default();
-    assert_eq!(amber_rings(&project, frame, &window), bones.len());
+    assert_eq!(
+        amber_rings(&project, &solution, frame, &window),
+        bones.len()
+    );
     let video = OverlayStyle {
         mark_uncertain_sides: false,
         ..OverlayStyle::default()
     };
-    assert_eq!(amber_rings(&project, frame, &video), 0);
+    assert_eq!(amber_rings(&project, &solution, frame, &video), 0);
 
     // A hint on each uncertain bone's child joint settles that bone.
     let marks = project

@@ -14,18 +14,13 @@ use mocap_annotator::app::tools::{CLICK_ORDER, actor_marks};
 use mocap_annotator::app::{AnnotatorApp, Tool};
 use mocap_annotator::body::{Bone, BoneLengths, Joint, Pose};
 use mocap_annotator::geometry::PinholeCamera;
-use mocap_annotator::project::{ClipInfo, load_project};
+use mocap_annotator::project::load_project;
 use nalgebra::{Point2, Point3, Rotation3, Vector3};
 
 mod support;
+mod window_harness;
 
-const CLIP: ClipInfo = ClipInfo {
-    width: 1920,
-    height: 1080,
-    fps: 30.0,
-    frame_count: 60,
-    pixel_aspect: 1.0,
-};
+use window_harness::{click, harness, settle};
 
 fn camera() -> PinholeCamera {
     PinholeCamera::looking_at(
@@ -78,40 +73,11 @@ fn harness_opening(file: &std::path::Path) -> Harness<'static, AnnotatorApp> {
         .build_eframe(move |cc| AnnotatorApp::new(cc, Some(&file)))
 }
 
-fn harness() -> Harness<'static, AnnotatorApp> {
-    Harness::builder()
-        .with_size([1400.0, 860.0])
-        .with_max_steps(60)
-        .wgpu()
-        .build_eframe(|cc| {
-            let mut app = AnnotatorApp::new(cc, None);
-            app.new_project_for_clip(CLIP);
-            app
-        })
-}
-
-fn click(harness: &mut Harness<'_, AnnotatorApp>, at: Pos2) {
-    harness.hover_at(at);
-    harness.step();
-    harness.drag_at(at);
-    harness.step();
-    harness.drop_at(at);
-    harness.step();
-}
-
 fn screen(harness: &Harness<'_, AnnotatorApp>, px: [f64; 2]) -> Pos2 {
     harness
         .state()
         .image_to_screen(px)
         .expect("the video view was drawn")
-}
-
-fn settle(harness: &mut Harness<'_, AnnotatorApp>) {
-    assert!(
-        harness.state_mut().wait_for_solver(Duration::from_secs(60)),
-        "the solver answered"
-    );
-    harness.run_steps(3);
 }
 
 #[test]

@@ -17,16 +17,13 @@ use mocap_annotator::app::{AnnotatorApp, Tool};
 use mocap_annotator::body::{Bone, BoneLengths, Joint, Pose};
 use mocap_annotator::geometry::PinholeCamera;
 use mocap_annotator::project::types::View;
-use mocap_annotator::project::{ClipInfo, VideoInfo, ViewFrame};
+use mocap_annotator::project::{VideoInfo, ViewFrame};
 use nalgebra::{Point2, Point3, Rotation3, Vector3};
 
-const CLIP: ClipInfo = ClipInfo {
-    width: 1920,
-    height: 1080,
-    fps: 30.0,
-    frame_count: 60,
-    pixel_aspect: 1.0,
-};
+mod window_harness;
+
+use window_harness::{click, harness, settle};
+
 /// The side view: a portrait phone at 60 fps that started 0.2 s after the first view.
 const SIDE_SIZE: [u32; 2] = [1080, 1920];
 const SIDE_FPS: f64 = 60.0;
@@ -91,27 +88,6 @@ fn seen_by(camera: &PinholeCamera) -> ([[f64; 2]; 4], Clicks) {
     (corners, clicks)
 }
 
-fn harness() -> Harness<'static, AnnotatorApp> {
-    Harness::builder()
-        .with_size([1400.0, 860.0])
-        .with_max_steps(60)
-        .wgpu()
-        .build_eframe(|cc| {
-            let mut app = AnnotatorApp::new(cc, None);
-            app.new_project_for_clip(CLIP);
-            app
-        })
-}
-
-fn click(harness: &mut Harness<'_, AnnotatorApp>, at: Pos2) {
-    harness.hover_at(at);
-    harness.step();
-    harness.drag_at(at);
-    harness.step();
-    harness.drop_at(at);
-    harness.step();
-}
-
 /// Clicks the rectangle's corners with the floor tool and the joints with the joint tool, on
 /// the image of the view in front.
 fn mark(harness: &mut Harness<'_, AnnotatorApp>, corners: &[[f64; 2]; 4], clicks: &Clicks) {
@@ -125,14 +101,6 @@ fn mark(harness: &mut Harness<'_, AnnotatorApp>, corners: &[[f64; 2]; 4], clicks
         let at = harness.state().image_to_screen(*px).unwrap();
         click(harness, at);
     }
-}
-
-fn settle(harness: &mut Harness<'_, AnnotatorApp>) {
-    assert!(
-        harness.state_mut().wait_for_solver(Duration::from_secs(60)),
-        "the solver answered"
-    );
-    harness.run_steps(3);
 }
 
 fn side_view() -> View {

@@ -19,7 +19,7 @@ use thiserror::Error;
 use mocap_annotator::body::{Bone, Joint};
 use mocap_annotator::bvh::{BvhMotion, SkeletonMapping};
 use mocap_annotator::geometry::PinholeCamera;
-use mocap_annotator::motion::solve_project;
+use mocap_annotator::motion::{ActorSolution, Solution, solve_project};
 use mocap_annotator::project::{
     Actor, ActorMarks, CameraMotion, ClipInfo, DepthHint, FloorMark, JointMark, Keyframe, Project,
     Reference,
@@ -154,19 +154,14 @@ pub fn evaluate_bvh(
 ) -> Result<BodyEvalReport, EvalError> {
     let mut scenario = body_scenario(motion, settings)?;
     let started = std::time::Instant::now();
-    let mut solution = solve_project(&scenario.project, &scenario.clip)
-        .map_err(|e| EvalError::Solve(format!("{e}: {}", source_chain(&e))))?;
+    let mut solution = solve_scenario(&scenario)?;
     let mut hints_given = 0;
     if settings.hints_where_uncertain {
         hints_given = answer_uncertain_sides(&mut scenario, &solution, settings);
-        solution = solve_project(&scenario.project, &scenario.clip)
-            .map_err(|e| EvalError::Solve(format!("{e}: {}", source_chain(&e))))?;
+        solution = solve_scenario(&scenario)?;
     }
     let fit_seconds = started.elapsed().as_secs_f64();
-    let actor = solution
-        .actors
-        .first()
-        .ok_or_else(|| EvalError::Solve("no actor solved".into()))?;
+    let actor = first_actor(&solution)?;
 
     // Compare on key-frames.
     let mut errors = Errors::default();
@@ -204,7 +199,7 @@ pub fn evaluate_bvh(
 /// parent); returns how many were given.
 fn answer_uncertain_sides(
     scenario: &mut BodyScenario,
-    solution: &mocap_annotator::motion::Solution,
+    solution: &Solution,
     settings: &BodyEvalSettings,
 ) -> usize {
     let mut given = 0;
@@ -242,12 +237,10 @@ fn answer_uncertain_sides(
     given
 }
 
-/// The fit's uncertain sides against the truth: how many bones it marks uncertain and how
-/// often a bone is more than 45° off, marked or not.
-fn uncertain_sides(
-    scenario: &BodyScenario,
-    actor: &mocap_annotator::motion::ActorSolution,
-) -> UncertainSides {
+/// The fit's uncertain sides against the truth: how many of the bones that have a side
+/// (the free ones: not the pelvis halves and the trunk, which the trunk's placement carries)
+/// it marks uncertain, and how often such a bone is more than 45° off, marked or not.
+fn uncertain_sides(scenario: &BodyScenario, actor: &ActorSolution) -> UncertainSides {
     let mut counts = UncertainSides::default();
     let (mut wrong_marked, mut wrong_unmarked, mut unmarked) = (0usize, 0usize, 0usize);
     for k in &actor.fit.keyframes {
@@ -255,7 +248,7 @@ fn uncertain_sides(
         let (Some(fitted), Some(truth)) = (actor.joints(frame), scenario.truth.get(frame)) else {
             continue;
         };
-        for bone in Bone::ALL {
+        for bone in Bone::FREE {
             let (a, b) = bone.joints();
             let df = (fitted[b.index()] - fitted[a.index()]).normalize();
             let dt = (truth[b.index()] - truth[a.index()]).normalize();
@@ -313,13 +306,9 @@ pub fn compare_with_external(
 ) -> Result<Comparison, EvalError> {
     let scenario = body_scenario(motion, settings)?;
     let started = std::time::Instant::now();
-    let solution = solve_project(&scenario.project, &scenario.clip)
-        .map_err(|e| EvalError::Solve(format!("{e}: {}", source_chain(&e))))?;
+    let solution = solve_scenario(&scenario)?;
     let fit_seconds = started.elapsed().as_secs_f64();
-    let actor = solution
-        .actors
-        .first()
-        .ok_or_else(|| EvalError::Solve("no actor solved".into()))?;
+    let actor = first_actor(&solution)?;
     let external = crate::external::solve_external(solver, &scenario.project)?;
     let mut fit_errors = Errors::default();
     let mut external_errors = Errors::default();
@@ -517,6 +506,19 @@ pub fn body_scenario(
         project,
         clip,
     })
+}
+
+/// The scenario's project solved as the command line solves it.
+fn solve_scenario(scenario: &BodyScenario) -> Result<Solution, EvalError> {
+    solve_project(&scenario.project, &scenario.clip)
+        .map_err(|e| EvalError::Solve(format!("{e}: {}", source_chain(&e))))
+}
+
+fn first_actor(solution: &Solution) -> Result<&ActorSolution, EvalError> {
+    solution
+        .actors
+        .first()
+        .ok_or_else(|| EvalError::Solve("no actor solved".into()))
 }
 
 fn source_chain(error: &dyn std::error::Error) -> String {

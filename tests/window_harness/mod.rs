@@ -1,0 +1,53 @@
+//! The annotator window under egui_kittest on wgpu, as the window tests drive it (each that
+//! needs it declares `mod window_harness;`): a window on a new project of [`CLIP`], a click,
+//! and waiting for the solver.
+
+#![allow(dead_code, clippy::expect_used)] // not every test file uses every helper
+
+use std::time::Duration;
+
+use eframe::egui::Pos2;
+use egui_kittest::Harness;
+use mocap_annotator::app::AnnotatorApp;
+use mocap_annotator::project::ClipInfo;
+
+/// The clip of a new project: 1920 × 1080, 30 fps, 60 frames.
+pub const CLIP: ClipInfo = ClipInfo {
+    width: 1920,
+    height: 1080,
+    fps: 30.0,
+    frame_count: 60,
+    pixel_aspect: 1.0,
+};
+
+/// A 1400 × 860 window on a new project of [`CLIP`].
+pub fn harness() -> Harness<'static, AnnotatorApp> {
+    Harness::builder()
+        .with_size([1400.0, 860.0])
+        .with_max_steps(60)
+        .wgpu()
+        .build_eframe(|cc| {
+            let mut app = AnnotatorApp::new(cc, None);
+            app.new_project_for_clip(CLIP);
+            app
+        })
+}
+
+/// A mouse click at `at` (press and release, a frame each).
+pub fn click(harness: &mut Harness<'_, AnnotatorApp>, at: Pos2) {
+    harness.hover_at(at);
+    harness.step();
+    harness.drag_at(at);
+    harness.step();
+    harness.drop_at(at);
+    harness.step();
+}
+
+/// Waits for the solver's answer, then lets the window draw it.
+pub fn settle(harness: &mut Harness<'_, AnnotatorApp>) {
+    assert!(
+        harness.state_mut().wait_for_solver(Duration::from_secs(60)),
+        "the solver answered"
+    );
+    harness.run_steps(3);
+}
