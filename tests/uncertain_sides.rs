@@ -32,12 +32,27 @@ fn uncertain_sides_are_marked_in_the_window_and_a_hint_settles_them() {
     let mut project = demo();
     let solution = solve_project(&project, &project.clip().unwrap()).unwrap();
     let actor = &solution.actors[0];
+    // A key-frame with an uncertain side that a hint can settle (its child joint clicked:
+    // the demo clicks no hands).
+    let clicked = |frame: u64, joint: &str| {
+        project.keyframes.iter().any(|k| {
+            k.is_main_view()
+                && k.frame == frame
+                && k.actors
+                    .get(&actor.actor_id)
+                    .is_some_and(|m| m.joints.contains_key(joint))
+        })
+    };
     let keyframe = actor
         .fit
         .keyframes
         .iter()
-        .find(|k| !k.guessed.is_empty())
-        .expect("a key-frame of the demo with an uncertain side");
+        .find(|k| {
+            k.guessed
+                .iter()
+                .any(|b| clicked(k.frame, b.joints().1.name()))
+        })
+        .expect("a key-frame of the demo with an uncertain side on a clicked joint");
     let frame = keyframe.frame;
     let bones = keyframe.guessed.clone();
 
@@ -61,11 +76,15 @@ fn uncertain_sides_are_marked_in_the_window_and_a_hint_settles_them() {
         .actors
         .get_mut(&actor.actor_id)
         .unwrap();
+    // (A bone whose child joint is not clicked cannot take a hint.)
+    let mut hinted_bones = Vec::new();
     for bone in &bones {
         if let Some(mark) = marks.joints.get_mut(bone.joints().1.name()) {
             mark.depth = Some(DepthHint::Nearer);
+            hinted_bones.push(*bone);
         }
     }
+    assert!(!hinted_bones.is_empty(), "{bones:?}");
     let hinted = solve_project(&project, &project.clip().unwrap()).unwrap();
     let after = hinted.actors[0]
         .fit
@@ -73,7 +92,7 @@ fn uncertain_sides_are_marked_in_the_window_and_a_hint_settles_them() {
         .iter()
         .find(|k| k.frame == frame)
         .unwrap();
-    for bone in &bones {
+    for bone in &hinted_bones {
         assert!(
             !after.guessed.contains(bone),
             "{bone:?} still uncertain after its hint"

@@ -16,10 +16,11 @@ use rand::{Rng, SeedableRng};
 use rand_distr::{Distribution, Normal};
 use thiserror::Error;
 
+use mocap_annotator::body::pose_prior::PosePriorChoice;
 use mocap_annotator::body::{Bone, Joint};
 use mocap_annotator::bvh::{BvhMotion, SkeletonMapping};
 use mocap_annotator::geometry::PinholeCamera;
-use mocap_annotator::motion::{ActorSolution, Solution, solve_project};
+use mocap_annotator::motion::{ActorSolution, ExtraEvidence, Solution, solve_project_with};
 use mocap_annotator::project::{
     Actor, ActorMarks, CameraMotion, ClipInfo, DepthHint, FloorMark, JointMark, Keyframe, Project,
     Reference,
@@ -53,6 +54,8 @@ pub struct BodyEvalSettings {
     /// Solve without hints, then give the hints the fit asks for (its uncertain sides) and
     /// solve again, as a user answering the window's marks would.
     pub hints_where_uncertain: bool,
+    /// The pose prior the fit uses (an experiment's is trained without the take's subject).
+    pub pose_prior: PosePriorChoice,
 }
 
 impl Default for BodyEvalSettings {
@@ -70,6 +73,7 @@ impl Default for BodyEvalSettings {
             seed: 1,
             stature_given: false,
             hints_where_uncertain: false,
+            pose_prior: PosePriorChoice::Shipped,
         }
     }
 }
@@ -154,11 +158,11 @@ pub fn evaluate_bvh(
 ) -> Result<BodyEvalReport, EvalError> {
     let mut scenario = body_scenario(motion, settings)?;
     let started = std::time::Instant::now();
-    let mut solution = solve_scenario(&scenario)?;
+    let mut solution = solve_scenario(&scenario, settings.pose_prior)?;
     let mut hints_given = 0;
     if settings.hints_where_uncertain {
         hints_given = answer_uncertain_sides(&mut scenario, &solution, settings);
-        solution = solve_scenario(&scenario)?;
+        solution = solve_scenario(&scenario, settings.pose_prior)?;
     }
     let fit_seconds = started.elapsed().as_secs_f64();
     let actor = first_actor(&solution)?;
@@ -306,7 +310,7 @@ pub fn compare_with_external(
 ) -> Result<Comparison, EvalError> {
     let scenario = body_scenario(motion, settings)?;
     let started = std::time::Instant::now();
-    let solution = solve_scenario(&scenario)?;
+    let solution = solve_scenario(&scenario, settings.pose_prior)?;
     let fit_seconds = started.elapsed().as_secs_f64();
     let actor = first_actor(&solution)?;
     let external = crate::external::solve_external(solver, &scenario.project)?;
@@ -509,8 +513,15 @@ pub fn body_scenario(
 }
 
 /// The scenario's project solved as the command line solves it.
-fn solve_scenario(scenario: &BodyScenario) -> Result<Solution, EvalError> {
-    solve_project(&scenario.project, &scenario.clip)
+pub fn solve_scenario(
+    scenario: &BodyScenario,
+    pose_prior: PosePriorChoice,
+) -> Result<Solution, EvalError> {
+    let extra = ExtraEvidence {
+        pose_prior,
+        ..ExtraEvidence::default()
+    };
+    solve_project_with(&scenario.project, &scenario.clip, extra)
         .map_err(|e| EvalError::Solve(format!("{e}: {}", source_chain(&e))))
 }
 

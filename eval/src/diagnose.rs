@@ -34,7 +34,7 @@ pub struct VariantReport {
     pub stature_m: f64,
     pub cost: f64,
     /// See [`cost_breakdown`].
-    pub breakdown: [f64; 12],
+    pub breakdown: [f64; 13],
     /// Per bone: mean direction error (°).
     pub per_bone_deg: [f64; Bone::COUNT],
     /// The share of (bone, key-frame) directions more than 45° off, and their share of the

@@ -7,10 +7,11 @@
 
 use nalgebra::Point3;
 
-use super::body::{BodyEvalReport, BodyEvalSettings, Errors, EvalError, body_scenario};
+use super::body::{
+    BodyEvalReport, BodyEvalSettings, Errors, EvalError, body_scenario, solve_scenario,
+};
 use mocap_annotator::body::Joint;
 use mocap_annotator::motion::actors::interpolate_pose;
-use mocap_annotator::motion::solve_project;
 
 /// The figures of one take.
 #[derive(Debug, Clone, PartialEq)]
@@ -30,8 +31,7 @@ pub fn evaluate_inbetweens(
     settings: &BodyEvalSettings,
 ) -> Result<InbetweenEvalReport, EvalError> {
     let scenario = body_scenario(motion, settings)?;
-    let solution = solve_project(&scenario.project, &scenario.clip)
-        .map_err(|e| EvalError::Solve(e.to_string()))?;
+    let solution = solve_scenario(&scenario, settings.pose_prior)?;
     let actor = solution
         .actors
         .first()

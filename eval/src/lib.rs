@@ -8,3 +8,4 @@ pub mod calibration;
 pub mod diagnose;
 pub mod external;
 pub mod inbetween;
+pub mod prior;

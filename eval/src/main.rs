@@ -8,7 +8,11 @@ use std::process::ExitCode;
 use anyhow::{Context, Result, bail};
 use clap::{Parser, ValueEnum};
 
+use mocap_annotator::body::Pose;
+use mocap_annotator::body::pose_prior::PosePriorChoice;
+use mocap_annotator_eval::body::BodyEvalSettings;
 use mocap_annotator_eval::calibration::calibration_report;
+use mocap_annotator_eval::prior::{held_out_priors, subject_of, take_poses, train_on};
 
 #[derive(Parser, Debug)]
 #[command(
@@ -55,6 +59,105 @@ struct EvalArgs {
     /// ratio.
     #[arg(long, value_name = "COMMAND")]
     solver_command: Option<String>,
+    /// The pose prior of the fit: trained without the scored take's subject (on the other
+    /// takes given), the shipped one, or none.
+    #[arg(long, value_enum, default_value_t = EvalPrior::HeldOut)]
+    pose_prior: EvalPrior,
+    /// Train the pose prior on the takes given (--bvh) and write it here, instead of an
+    /// experiment (`assets/pose/pose_prior.json` is made so).
+    #[arg(long, value_name = "FILE.json", requires = "bvh")]
+    train_prior: Option<PathBuf>,
+}
+
+#[derive(Copy, Clone, Debug, PartialEq, Eq, ValueEnum)]
+enum EvalPrior {
+    HeldOut,
+    Shipped,
+    None,
+}
+
+/// A take to score: its name, its motion and the pose prior it is scored with.
+struct Take {
+    name: String,
+    motion: mocap_annotator::bvh::BvhMotion,
+    pose_prior: PosePriorChoice,
+}
+
+impl Take {
+    /// The experiment's settings for this take (its pose prior).
+    fn settings(&self, settings: &BodyEvalSettings) -> BodyEvalSettings {
+        BodyEvalSettings {
+            pose_prior: self.pose_prior,
+            ..*settings
+        }
+    }
+}
+
+/// Reads the takes; with `--pose-prior held-out`, trains a prior per subject without it.
+fn read_takes(args: &EvalArgs) -> Result<Vec<Take>> {
+    let mut takes = Vec::new();
+    for path in &args.bvh {
+        let (name, motion) = read_bvh_take(path)?;
+        takes.push(Take {
+            name,
+            motion,
+            pose_prior: match args.pose_prior {
+                EvalPrior::Shipped | EvalPrior::HeldOut => PosePriorChoice::Shipped,
+                EvalPrior::None => PosePriorChoice::Without,
+            },
+        });
+    }
+    if args.pose_prior == EvalPrior::HeldOut {
+        let poses: Vec<(String, Vec<Pose>)> = takes
+            .iter()
+            .map(|t| (t.name.clone(), take_poses(&t.motion)))
+            .collect();
+        let priors = held_out_priors(&poses).context(
+            "training the held-out pose priors (give takes of two subjects at least, or --pose-prior shipped)",
+        )?;
+        for take in &mut takes {
+            if let Some(prior) = priors.get(&subject_of(&take.name)) {
+                take.pose_prior = PosePriorChoice::Given(prior);
+            }
+        }
+    }
+    Ok(takes)
+}
+
+/// `--train-prior OUT`: the prior of every take given, written atomically.
+fn train_prior(args: &EvalArgs, out: &Path) -> Result<()> {
+    let mut poses = Vec::new();
+    for path in &args.bvh {
+        let (name, motion) = read_bvh_take(path)?;
+        let file = path
+            .file_name()
+            .map(|s| s.to_string_lossy().into_owned())
+            .unwrap_or(name);
+        poses.push((file, take_poses(&motion)));
+    }
+    let prior = train_on(&poses).context("training the pose prior")?;
+    let mut text = prior.to_json();
+    text.push('\n');
+    let folder = out
+        .parent()
+        .filter(|p| !p.as_os_str().is_empty())
+        .unwrap_or(Path::new("."));
+    let mut temporary = tempfile::NamedTempFile::new_in(folder)
+        .with_context(|| format!("{}: cannot write there", folder.display()))?;
+    std::io::Write::write_all(&mut temporary, text.as_bytes())
+        .and_then(|()| temporary.as_file().sync_all())
+        .with_context(|| format!("{}: cannot write", out.display()))?;
+    temporary
+        .persist(out)
+        .with_context(|| format!("{}: cannot write", out.display()))?;
+    let frames: usize = poses.iter().map(|(_, p)| p.len()).sum();
+    println!(
+        "{}: {} parts trained on {frames} poses of {} takes",
+        out.display(),
+        prior.parts.len(),
+        poses.len()
+    );
+    Ok(())
 }
 
 #[derive(Copy, Clone, Debug, PartialEq, Eq, ValueEnum)]
@@ -76,6 +179,9 @@ fn main() -> ExitCode {
 }
 
 fn eval(args: &EvalArgs) -> Result<()> {
+    if let Some(out) = &args.train_prior {
+        return train_prior(args, out);
+    }
     if !args.bvh.is_empty() {
         return eval_bvh(args);
     }
@@ -144,9 +250,9 @@ fn eval_inbetweens(
     );
     println!("|---|---:|---:|---:|---:|---:|");
     let mut rows = Vec::new();
-    for path in &args.bvh {
-        let (name, motion) = read_bvh_take(path)?;
-        match evaluate_inbetweens(&motion, settings) {
+    for take in read_takes(args)? {
+        let (name, settings) = (&take.name, take.settings(settings));
+        match evaluate_inbetweens(&take.motion, &settings) {
             Ok(r) => {
                 println!(
                     "| {name} | {} | {:.2} / {:.2} / {:.2} | {:.2} / {:.2} / {:.2} | {:.1} / {:.1} | {:.2} / {:.2} / {:.1} |",
@@ -208,9 +314,9 @@ fn eval_bvh(args: &EvalArgs) -> Result<()> {
     );
     println!("|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|");
     let mut rows = Vec::new();
-    for path in &args.bvh {
-        let (name, motion) = read_bvh_take(path)?;
-        match evaluate_bvh(&motion, &settings) {
+    for take in read_takes(args)? {
+        let (name, settings) = (&take.name, take.settings(&settings));
+        match evaluate_bvh(&take.motion, &settings) {
             Ok(r) => {
                 println!(
                     "| {name} | {} | {:.1} | {:.1} | {:.1} | {:.2} | {:.2} | {:.2} ({:.0} %) | {:.2} / {:.2} | {:.1} | {:.2} |",
@@ -312,9 +418,9 @@ fn eval_against(
         )
     };
     let mut rows = Vec::new();
-    for path in &args.bvh {
-        let (name, motion) = read_bvh_take(path)?;
-        match compare_with_external(&motion, settings, &solver) {
+    for take in read_takes(args)? {
+        let (name, settings) = (&take.name, take.settings(settings));
+        match compare_with_external(&take.motion, &settings, &solver) {
             Ok(c) => {
                 println!(
                     "| {name} | {} | {} | {} | {:.2} / {:.2} |",

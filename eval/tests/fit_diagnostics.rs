@@ -22,8 +22,19 @@ fn print(take: &str, r: &VariantReport) {
         r.cost
     );
     let b: Vec<String> = [
-        "reproj", "hint", "floor", "contact", "limits", "spine", "clav", "gauge", "lenprior",
-        "ankle", "network", "one-view",
+        "reproj",
+        "hint",
+        "floor",
+        "contact",
+        "limits",
+        "spine",
+        "clav",
+        "gauge",
+        "lenprior",
+        "ankle",
+        "network",
+        "one-view",
+        "pose prior",
     ]
     .iter()
     .zip(r.breakdown)

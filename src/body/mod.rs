@@ -4,6 +4,7 @@
 pub mod fit;
 pub mod joint;
 pub mod limits;
+pub mod pose_prior;
 pub mod posture;
 pub mod robust;
 pub mod skeleton;

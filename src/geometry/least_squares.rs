@@ -291,6 +291,30 @@ impl<'a> LeastSquaresProblem<'a> {
         }
     }
 
+    /// The largest absolute difference, over the blocks that give their Jacobian, between it
+    /// and central differences of their residuals at `x` (for the tests of analytic
+    /// Jacobians).
+    pub fn analytic_jacobian_error(&self, x: &[f64]) -> f64 {
+        let mut worst: f64 = 0.0;
+        let mut scratch = Scratch::default();
+        for block in self.blocks.iter().filter(|b| b.analytic.is_some()) {
+            Self::block_jacobian(block, x, &mut scratch);
+            let analytic = scratch.jacobian.clone();
+            let numeric = ResidualBlock {
+                parameters: block.parameters.clone(),
+                residual_count: block.residual_count,
+                evaluate: Box::new(|p: &[f64], r: &mut [f64]| (block.evaluate)(p, r)),
+                analytic: None,
+                hinge: false,
+            };
+            Self::block_jacobian(&numeric, x, &mut scratch);
+            for (a, n) in analytic.iter().zip(&scratch.jacobian) {
+                worst = worst.max((a - n).abs());
+            }
+        }
+        worst
+    }
+
     /// JᵀJ and Jᵀr at `x`, by central differences block by block.
     fn normal_equations(&self, x: &[f64], jtj: &mut DMatrix<f64>, jtr: &mut DVector<f64>) {
         jtj.fill(0.0);

@@ -168,6 +168,7 @@ pub fn solve_actors(
             known_lengths_m: std::array::from_fn(|i| {
                 actor.bone_lengths_m.get(Bone::ALL[i].name()).copied()
             }),
+            pose_prior: extra.pose_prior.prior(),
             ..FitSettings::default()
         };
         let observations: Vec<KeyframeObservations> =

@@ -5,6 +5,7 @@
 //! that weigh less (`Evidence::Detections`). Each joint keeps where its 2D target came from,
 //! for the outputs' provenance.
 
+use crate::body::pose_prior::PosePriorChoice;
 use nalgebra::{Point2, Point3};
 
 use crate::body::Joint;
@@ -45,6 +46,8 @@ pub struct FrameEvidence {
 #[derive(Debug, Clone, Copy, Default)]
 pub struct ExtraEvidence<'a> {
     pub network: Option<&'a NetworkEvidence>,
+    /// The pose prior learned from motion capture (the shipped one by default).
+    pub pose_prior: PosePriorChoice,
 }
 
 /// The frames of one actor the fit is told of, in the project's key-frame order, then the

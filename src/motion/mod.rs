@@ -98,11 +98,19 @@ impl Solution {
 
 /// Solves a validated project over its whole clip.
 pub fn solve_project(project: &Project, clip: &ClipInfo) -> Result<Solution, SolveError> {
+    solve_project_with(project, clip, ExtraEvidence::default())
+}
+
+/// [`solve_project`] with other evidence than the clicks' (another pose prior).
+pub fn solve_project_with(
+    project: &Project,
+    clip: &ClipInfo,
+    extra: ExtraEvidence<'_>,
+) -> Result<Solution, SolveError> {
     let main = project.main_view_only();
     let cameras = cameras::solve_cameras(&main, clip)?;
     let views = views::solve_view_cameras(project, clip)?;
-    let (actors, failures) =
-        actors::solve_actors(project, &cameras, &views, clip, ExtraEvidence::default());
+    let (actors, failures) = actors::solve_actors(project, &cameras, &views, clip, extra);
     let actor_failures = failures
         .into_iter()
         .map(|(actor, source)| SolveError::Fit { actor, source })
@@ -244,6 +252,7 @@ pub fn refine_with_network(
     .map_err(|_| SolveError::Cancelled)?;
     let extra = ExtraEvidence {
         network: Some(&evidence),
+        ..ExtraEvidence::default()
     };
     let (actors, failures) =
         actors::solve_actors(project, &solution.cameras, &solution.views, clip, extra);

@@ -11,10 +11,11 @@ use super::parameters::{
 };
 use super::priors::{
     LENGTH_PRIOR_RESIDUALS, Term, add_direction_prior_blocks, add_pose_only_blocks,
-    length_prior_residuals,
+    add_pose_prior_blocks, length_prior_residuals,
 };
 use super::residuals::{BlockRole, Globals, observation_block, observation_residual_count};
 use super::{FitSettings, KeyframeObservations};
+use crate::body::pose_prior::PosePrior;
 use crate::body::{BoneLengths, Joint, Pose};
 use crate::geometry::least_squares::{GroupLayout, LeastSquaresProblem, SolverOptions};
 
@@ -26,6 +27,7 @@ fn add_keyframe_blocks<'a>(
     observations: &'a KeyframeObservations,
     offset: usize,
     fixed_global: Option<&'a [f64]>,
+    pose_prior: Option<&'a PosePrior>,
 ) -> Vec<Term> {
     let pose_indices: Vec<usize> = (offset..offset + POSE_PARAMETERS).collect();
     let (indices, globals) = match fixed_global {
@@ -65,6 +67,13 @@ fn add_keyframe_blocks<'a>(
     if let Some(prior) = &observations.prior {
         terms.extend(add_direction_prior_blocks(problem, offset, prior));
     }
+    // Where one view leaves the depth open and no network gave the directions.
+    if let Some(pose_prior) = pose_prior
+        && observations.others.is_empty()
+        && observations.prior.is_none()
+    {
+        terms.extend(add_pose_prior_blocks(problem, offset, pose_prior));
+    }
     terms
 }
 
@@ -74,11 +83,12 @@ pub(super) fn refine_keyframe(
     global: &[f64],
     pose: &Pose,
     iterations: usize,
+    pose_prior: Option<&PosePrior>,
 ) -> (Pose, f64) {
     let mut x = vec![0.0; POSE_PARAMETERS];
     pose_to_parameters(pose, &mut x);
     let mut problem = LeastSquaresProblem::new(POSE_PARAMETERS);
-    add_keyframe_blocks(&mut problem, observations, 0, Some(global));
+    add_keyframe_blocks(&mut problem, observations, 0, Some(global), pose_prior);
     let report = problem.solve(
         &mut x,
         &SolverOptions {
@@ -113,7 +123,7 @@ fn bundle_adjust(
     let mut groups = Vec::with_capacity(n);
     for (k, observation) in observations.iter().enumerate() {
         let offset = GLOBAL_PARAMETERS + k * POSE_PARAMETERS;
-        add_keyframe_blocks(&mut problem, observation, offset, None);
+        add_keyframe_blocks(&mut problem, observation, offset, None, settings.pose_prior);
         groups.push(offset..offset + POSE_PARAMETERS);
     }
     let layout = GroupLayout {
@@ -152,7 +162,13 @@ pub fn total_cost(
     let mut total: f64 = priors.iter().map(|r| r * r).sum();
     for (observation, pose) in ordered.into_iter().zip(poses) {
         let mut problem = LeastSquaresProblem::new(POSE_PARAMETERS);
-        add_keyframe_blocks(&mut problem, observation, 0, Some(&global));
+        add_keyframe_blocks(
+            &mut problem,
+            observation,
+            0,
+            Some(&global),
+            settings.pose_prior,
+        );
         let mut x = vec![0.0; POSE_PARAMETERS];
         pose_to_parameters(pose, &mut x);
         total += problem.cost(&x);
@@ -162,24 +178,30 @@ pub fn total_cost(
 
 /// The bundle adjustment's cost split by kind: reprojection, depth hints, below the floor,
 /// ankle contact, joint limits, spine, clavicles, the direction gauge, the length priors,
-/// the ankles' prior, the network's directions, the one-view priors.
+/// the ankles' prior, the network's directions, the one-view priors, the pose prior.
 pub fn cost_breakdown(
     observations: &[KeyframeObservations],
     settings: &FitSettings,
     lengths: &BoneLengths,
     stature: f64,
     poses: &[Pose],
-) -> [f64; 12] {
+) -> [f64; 13] {
     let mut ordered: Vec<&KeyframeObservations> = observations.iter().collect();
     ordered.sort_by_key(|o| o.frame);
     let global = global_parameters(lengths, stature);
-    let mut out = [0.0; 12];
+    let mut out = [0.0; 13];
     let mut priors = [0.0; LENGTH_PRIOR_RESIDUALS];
     length_prior_residuals(&global, settings, &mut priors);
     out[8] = priors.iter().map(|r| r * r).sum();
     for (observation, pose) in ordered.into_iter().zip(poses) {
         let mut problem = LeastSquaresProblem::new(POSE_PARAMETERS);
-        let terms = add_keyframe_blocks(&mut problem, observation, 0, Some(&global));
+        let terms = add_keyframe_blocks(
+            &mut problem,
+            observation,
+            0,
+            Some(&global),
+            settings.pose_prior,
+        );
         let mut x = vec![0.0; POSE_PARAMETERS];
         pose_to_parameters(pose, &mut x);
         let sq = |s: &[f64]| s.iter().map(|v| v * v).sum::<f64>();
@@ -198,6 +220,7 @@ pub fn cost_breakdown(
                 Term::Ankle => out[9] += sq(&r),
                 Term::Network => out[10] += sq(&r),
                 Term::OneView => out[11] += sq(&r),
+                Term::PosePrior => out[12] += sq(&r),
             }
         }
     }
@@ -214,7 +237,14 @@ pub(super) fn adjust(
 ) {
     if fixed_lengths {
         for (observation, pose) in observations.iter().zip(poses.iter_mut()) {
-            *pose = refine_keyframe(observation, global, pose, settings.max_iterations).0;
+            *pose = refine_keyframe(
+                observation,
+                global,
+                pose,
+                settings.max_iterations,
+                settings.pose_prior,
+            )
+            .0;
         }
     } else {
         bundle_adjust(observations, global, poses, settings);

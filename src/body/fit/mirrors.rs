@@ -4,6 +4,7 @@
 //! its child's ray with the sphere about its parent (kept when the cost drops), each
 //! candidate refined with the lengths fixed.
 
+use crate::body::pose_prior::PosePrior;
 use nalgebra::Rotation3;
 
 use super::KeyframeObservations;
@@ -116,15 +117,16 @@ pub(super) fn try_mirrors(
     global: &[f64],
     lengths: &BoneLengths,
     pose: &mut Pose,
+    pose_prior: Option<&PosePrior>,
 ) -> MirrorTrials {
     let mut uncertain = Vec::new();
     let mut changed = false;
-    let (_, mut best_cost) = refine_keyframe(observation, global, pose, 0);
+    let (_, mut best_cost) = refine_keyframe(observation, global, pose, 0, pose_prior);
     // The trunk's mirrors first (the trunk is nearly planar, so its lean in depth is
     // the weakest part of the EPnP placement), kept only when they lower the cost by a
     // clear margin: without it a flip that the noise favours by a hair is taken.
     for flipped in mirrored_trunk(pose, lengths, &observation.camera) {
-        let (candidate, cost) = refine_keyframe(observation, global, &flipped, 10);
+        let (candidate, cost) = refine_keyframe(observation, global, &flipped, 10, pose_prior);
         if cost < best_cost - TRUNK_FLIP_MARGIN {
             *pose = candidate;
             best_cost = cost;
@@ -143,11 +145,16 @@ pub(super) fn try_mirrors(
         if a.cross(&b).norm().atan2(a.dot(&b)) < 15f64.to_radians() {
             continue;
         }
-        let (candidate, cost) = refine_keyframe(observation, global, &flipped, 10);
+        let (candidate, cost) = refine_keyframe(observation, global, &flipped, 10, pose_prior);
         let hinted = observation
             .views()
             .any(|view| view.joints[bone.joints().1.index()].is_some_and(|o| o.depth.is_some()));
-        if !hinted && (cost - best_cost).abs() < UNCERTAIN_SIDE_COST {
+        // A candidate that the refinement brought back near the side kept is no other side
+        // (with the learned pose prior it often is: measured, half the bones were marked,
+        // and those marked were no more often wrong than the others).
+        let c = candidate.direction(bone);
+        let other_side = a.cross(&c).norm().atan2(a.dot(&c)) >= 15f64.to_radians();
+        if !hinted && other_side && (cost - best_cost).abs() < UNCERTAIN_SIDE_COST {
             uncertain.push(bone);
         }
         if cost < best_cost {

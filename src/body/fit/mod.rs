@@ -38,6 +38,7 @@ use nalgebra::{Point2, Point3, Vector3};
 use thiserror::Error;
 
 use super::joint::Joint;
+use super::pose_prior::PosePrior;
 use super::skeleton::{Bone, BoneLengths, Pose};
 use crate::geometry::PinholeCamera;
 use crate::parallel::map_on_cores;
@@ -172,6 +173,9 @@ pub struct FitSettings {
     pub known_lengths_m: [Option<f64>; Bone::COUNT],
     /// Iterations of each bundle adjustment.
     pub max_iterations: usize,
+    /// The pose prior learned from motion capture (the shipped one by default; none to fit
+    /// without it).
+    pub pose_prior: Option<&'static PosePrior>,
 }
 
 impl Default for FitSettings {
@@ -180,6 +184,7 @@ impl Default for FitSettings {
             stature_m: None,
             known_lengths_m: [None; Bone::COUNT],
             max_iterations: 30,
+            pose_prior: PosePrior::shipped(),
         }
     }
 }
@@ -289,7 +294,7 @@ pub fn fit_actor_with(
         Some(poses) if poses.len() == observations.len() => {
             (poses.clone(), vec![Vec::new(); poses.len()])
         }
-        _ => initial_poses(&observations, &global)?,
+        _ => initial_poses(&observations, &global, settings.pose_prior)?,
     };
 
     adjust(
@@ -308,7 +313,13 @@ pub fn fit_actor_with(
     let changed = !experiment.no_flips && {
         let tried = map_on_cores(observations.len(), |k| {
             let mut pose = fitted[k];
-            let trials = try_mirrors(&observations[k], &global, &lengths, &mut pose);
+            let trials = try_mirrors(
+                &observations[k],
+                &global,
+                &lengths,
+                &mut pose,
+                settings.pose_prior,
+            );
             (pose, trials)
         });
         let mut any = false;
@@ -359,7 +370,7 @@ pub fn fit_actor_with(
 }
 
 /// Re-fits one key-frame with the actor's lengths fixed (after an edit), starting from its
-/// previous pose when there is one.
+/// previous pose when there is one; with the shipped pose prior, as [`FitSettings`]' default.
 pub fn refit_keyframe(
     fit: &ActorFit,
     observations: &KeyframeObservations,
@@ -368,9 +379,9 @@ pub fn refit_keyframe(
     let global = global_parameters(&fit.lengths, fit.stature_m);
     let (pose, guessed) = match previous {
         Some(pose) => (*pose, Vec::new()),
-        None => initial_pose(observations, &global, None)?,
+        None => initial_pose(observations, &global, None, PosePrior::shipped())?,
     };
-    let (pose, _) = refine_keyframe(observations, &global, &pose, 20);
+    let (pose, _) = refine_keyframe(observations, &global, &pose, 20, PosePrior::shipped());
     Some(KeyframeFit {
         frame: observations.frame,
         evidence: observations.evidence,
@@ -399,21 +410,35 @@ mod tests {
             .enumerate()
             .map(|(k, p)| observe(p, &lengths, 10 * k as u64, true))
             .collect();
-        let fit = fit_actor(&observations, &FitSettings::default()).unwrap();
-        let error = mpjpe_mm(&fit, &truth, &lengths);
-        // A regression guard at today's figure (79 mm): with exact clicks the truth still
-        // has a lower cost than where the bundle adjustment stops (local minima; the
-        // figure moves between 36 and 93 mm with small changes of the priors — see the
-        // README), so this guards against breakage, not for accuracy.
-        assert!(error < 90.0, "MPJPE {error} mm, stature {}", fit.stature_m);
-        assert!(
-            (fit.stature_m - 1.75).abs() < 0.05,
-            "stature {}",
-            fit.stature_m
-        );
-        for k in &fit.keyframes {
-            for e in k.reprojection_px.iter().flatten() {
-                assert!(*e < 3.0, "reprojection {e} px");
+        // A regression guard at today's figures (79 mm without the learned pose prior,
+        // 101 mm with it: these swinging poses are the skeleton's, not people's, and the
+        // prior, learned from motion capture, pulls them towards people's): with exact
+        // clicks the truth still has a lower cost than where the bundle adjustment stops
+        // (local minima; the figure moves between 36 and 101 mm with small changes of the
+        // priors — see the README), so this guards against breakage, not for accuracy.
+        for (pose_prior, bound_mm, stature_tolerance) in
+            [(None, 90.0, 0.05), (PosePrior::shipped(), 115.0, 0.08)]
+        {
+            let settings = FitSettings {
+                pose_prior,
+                ..FitSettings::default()
+            };
+            let fit = fit_actor(&observations, &settings).unwrap();
+            let error = mpjpe_mm(&fit, &truth, &lengths);
+            assert!(
+                error < bound_mm,
+                "MPJPE {error} mm, stature {}",
+                fit.stature_m
+            );
+            assert!(
+                (fit.stature_m - 1.75).abs() < stature_tolerance,
+                "stature {}",
+                fit.stature_m
+            );
+            for k in &fit.keyframes {
+                for e in k.reprojection_px.iter().flatten() {
+                    assert!(*e < 3.0, "reprojection {e} px");
+                }
             }
         }
     }

@@ -6,6 +6,7 @@
 //! previous key-frame. A bone settled without a hint and with both sides plausible is
 //! recorded as guessed.
 
+use crate::body::pose_prior::PosePrior;
 use nalgebra::{Point2, Point3, Rotation3, Vector3};
 
 use super::adjustment::refine_keyframe;
@@ -346,10 +347,11 @@ pub(super) fn initial_pose(
     observations: &KeyframeObservations,
     global: &[f64],
     previous: Option<&Pose>,
+    pose_prior: Option<&PosePrior>,
 ) -> Option<(Pose, Vec<Bone>)> {
     let lengths = lengths_from_parameters(global);
     if let Some(pose) = triangulated_pose(observations, previous) {
-        let (refined, _) = refine_keyframe(observations, global, &pose, 8);
+        let (refined, _) = refine_keyframe(observations, global, &pose, 8, pose_prior);
         return Some((refined, Vec::new()));
     }
     let mut candidates = trunk_candidates(observations, &lengths);
@@ -361,7 +363,7 @@ pub(super) fn initial_pose(
         .into_iter()
         .map(|trunk| {
             let (pose, guessed) = place_limbs(observations, &lengths, trunk, previous);
-            let (refined, cost) = refine_keyframe(observations, global, &pose, 8);
+            let (refined, cost) = refine_keyframe(observations, global, &pose, 8, pose_prior);
             (refined, guessed, cost)
         })
         .min_by(|a, b| a.2.total_cmp(&b.2))
@@ -373,11 +375,12 @@ pub(super) fn initial_pose(
 pub(super) fn initial_poses(
     observations: &[KeyframeObservations],
     global: &[f64],
+    pose_prior: Option<&PosePrior>,
 ) -> Result<(Vec<Pose>, Vec<Vec<Bone>>), FitError> {
     let mut poses: Vec<Option<(Pose, Vec<Bone>)>> = Vec::with_capacity(observations.len());
     let mut previous: Option<Pose> = None;
     for observation in observations {
-        let placed = initial_pose(observation, global, previous.as_ref());
+        let placed = initial_pose(observation, global, previous.as_ref(), pose_prior);
         if let Some((pose, _)) = &placed {
             previous = Some(*pose);
         }
@@ -386,7 +389,7 @@ pub(super) fn initial_poses(
     if let Some(first_found) = poses.iter().position(Option::is_some) {
         for k in (0..first_found).rev() {
             let next = poses[k + 1].as_ref().map(|p| p.0);
-            poses[k] = initial_pose(&observations[k], global, next.as_ref());
+            poses[k] = initial_pose(&observations[k], global, next.as_ref(), pose_prior);
         }
     }
     let stature = global[LN_STATURE].exp();

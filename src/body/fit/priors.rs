@@ -14,6 +14,7 @@ use crate::body::limits::{
     Side, angle_deg, arm_limit_residuals, head_limit_residual, leg_limit_residuals,
     trunk_limit_residuals,
 };
+use crate::body::pose_prior::{FEATURES, PosePrior, PriorPart};
 use crate::geometry::least_squares::LeastSquaresProblem;
 use crate::geometry::rotation::{angle_between_deg, rotation_from_vector};
 
@@ -32,6 +33,8 @@ pub(super) enum Term {
     /// The priors of a key-frame seen by one camera: the bones' extent along the line of
     /// sight and the trunk upright ([`super::one_view`]).
     OneView,
+    /// The pose prior learned from motion capture ([`crate::body::pose_prior`]).
+    PosePrior,
 }
 
 /// Standard deviation of ln(bone length) around the default proportions of the stature.
@@ -248,4 +251,149 @@ pub(super) fn add_direction_prior_blocks<'a>(
 /// A residual whose square is Cauchy's loss ln(1 + x²), with the sign of x.
 pub(super) fn cauchy(x: f64) -> f64 {
     x.signum() * x.mul_add(x, 1.0).ln().sqrt()
+}
+
+/// The pose prior's weight on a key-frame's cost: its squared residuals count as this many
+/// squared pixel-σ of the clicks.
+pub(super) const POSE_PRIOR_WEIGHT: f64 = 1.0;
+
+/// The pose prior as one block per part, each reading the rotations and bones that part
+/// judges ([`PriorPart::reads_rotations`], [`PriorPart::bones`]). The Jacobian is analytic in
+/// the directions (the features are the frame's transpose times each unit direction) and
+/// central differences in the rotations, at the component chosen at the point itself (the
+/// numeric Jacobian of the whole block was a fifth of the fit's time).
+pub(super) fn add_pose_prior_blocks<'a>(
+    problem: &mut LeastSquaresProblem<'a>,
+    offset: usize,
+    prior: &'a PosePrior,
+) -> Vec<Term> {
+    let mut terms = Vec::new();
+    let scale = POSE_PRIOR_WEIGHT.sqrt();
+    for part in PriorPart::ALL {
+        let Some(mixture) = prior.mixture(part) else {
+            continue;
+        };
+        let (reads_pelvis, reads_chest) = part.reads_rotations();
+        let mut indices = Vec::new();
+        if reads_pelvis {
+            indices.extend(offset + PELVIS_ROTATION.start..offset + PELVIS_ROTATION.end);
+        }
+        if reads_chest {
+            indices.extend(offset + CHEST_ROTATION.start..offset + CHEST_ROTATION.end);
+        }
+        let rotations = indices.len();
+        for bone in part.bones() {
+            let d = offset + direction_offset(*bone);
+            indices.extend(d..d + 3);
+        }
+        let columns = indices.len();
+        let bones = part.bones().len();
+        // The features at local parameters p.
+        let features = move |p: &[f64]| {
+            let rotation =
+                |at: usize| rotation_from_vector(&Vector3::new(p[at], p[at + 1], p[at + 2]));
+            let pelvis = if reads_pelvis {
+                rotation(0)
+            } else {
+                Rotation3::identity()
+            };
+            let chest = if reads_chest {
+                rotation(rotations - 3)
+            } else {
+                Rotation3::identity()
+            };
+            let mut directions = [Vector3::zeros(); 3];
+            for (k, d) in directions.iter_mut().enumerate().take(bones) {
+                *d = unit_direction(&p[rotations + 3 * k..rotations + 3 * k + 3]);
+            }
+            (
+                part.features(&pelvis, &chest, &directions[..bones]),
+                pelvis,
+                chest,
+            )
+        };
+        terms.push(Term::PosePrior);
+        problem.add_block_with_jacobian(indices, FEATURES + 1, move |p, r, jacobian| {
+            let (f, pelvis, chest) = features(p);
+            let k = mixture.best_component(&f);
+            mixture.component_residuals(k, &f, r);
+            for v in r.iter_mut() {
+                *v *= scale;
+            }
+            if jacobian.is_empty() {
+                return;
+            }
+            jacobian.fill(0.0);
+            // The rotations: central differences of the chosen component's residuals.
+            let step = 1e-6;
+            let mut shifted = p.to_vec();
+            let (mut plus, mut minus) = ([0.0; FEATURES + 1], [0.0; FEATURES + 1]);
+            for column in 0..rotations {
+                shifted[column] = p[column] + step;
+                mixture.component_residuals(k, &features(&shifted).0, &mut plus);
+                shifted[column] = p[column] - step;
+                mixture.component_residuals(k, &features(&shifted).0, &mut minus);
+                shifted[column] = p[column];
+                for row in 0..FEATURES {
+                    jacobian[row * columns + column] =
+                        scale * (plus[row] - minus[row]) / (2.0 * step);
+                }
+            }
+            // The directions: feature block b of bone j is frameᵀ·d/|d|, whose derivative
+            // is frameᵀ·(I − d̂d̂ᵀ)/|d|.
+            for j in 0..bones {
+                let at = rotations + 3 * j;
+                let d = Vector3::new(p[at], p[at + 1], p[at + 2]);
+                let norm = d.norm();
+                if norm < 1e-12 {
+                    continue;
+                }
+                let unit = d / norm;
+                let frame = match part {
+                    PriorPart::LeftLeg | PriorPart::RightLeg => pelvis,
+                    _ => chest,
+                };
+                let projection = (nalgebra::Matrix3::identity() - unit * unit.transpose()) / norm;
+                let derivative = frame.inverse().matrix() * projection;
+                // The trunk's head is its third feature block; a limb's bone j its j-th.
+                let block = if part == PriorPart::Trunk { 2 } else { j };
+                for row in 0..FEATURES {
+                    for c in 0..3 {
+                        let mut v = 0.0;
+                        for m in 0..3 {
+                            v += mixture.whitening(k, row, 3 * block + m) * derivative[(m, c)];
+                        }
+                        jacobian[row * columns + at + c] = scale * v;
+                    }
+                }
+            }
+        });
+    }
+    terms
+}
+
+#[cfg(test)]
+mod tests {
+    use super::super::parameters::{POSE_PARAMETERS, pose_to_parameters};
+    use super::super::test_poses::synthetic_poses;
+    use super::*;
+    use crate::body::BoneLengths;
+
+    #[test]
+    fn the_pose_prior_jacobian_matches_central_differences() {
+        let prior = PosePrior::shipped().expect("the shipped prior");
+        let lengths = BoneLengths::for_stature(1.75);
+        for (k, pose) in synthetic_poses(&lengths).iter().enumerate() {
+            let mut x = vec![0.0; POSE_PARAMETERS];
+            pose_to_parameters(pose, &mut x);
+            // Off the unit sphere and rotated, as the solver's iterates are.
+            for (i, v) in x.iter_mut().enumerate() {
+                *v *= 1.0 + 0.01 * ((i + k) % 5) as f64;
+            }
+            let mut problem = LeastSquaresProblem::new(POSE_PARAMETERS);
+            assert_eq!(add_pose_prior_blocks(&mut problem, 0, prior).len(), 5);
+            let error = problem.analytic_jacobian_error(&x);
+            assert!(error < 1e-4, "pose {k}: {error}");
+        }
+    }
 }
