@@ -689,3 +689,131 @@ fn the_actor_panel_takes_the_stature_and_measured_bone_lengths() {
     assert!(actor(&harness).bone_lengths_m.is_empty());
     assert_eq!(actor(&harness).height_m, Some(1.70));
 }
+
+/// File > Import detections: an OpenPose folder read on a thread of its own, given to the
+/// current actor as one edit that undo takes back and that the solve uses; a folder that is
+/// not OpenPose's is refused with its file named, the project as it was; nothing written to
+/// the project file.
+#[test]
+fn detections_are_imported_in_the_window_and_undone() {
+    let (_dir, path) = demo_copy();
+    let before = std::fs::read(&path).unwrap();
+    let mut harness = harness_opening(&path);
+    let wait_import = |harness: &mut Harness<'_, AnnotatorApp>| {
+        let deadline = std::time::Instant::now() + Duration::from_secs(60);
+        while harness.state().importing_detections() {
+            assert!(std::time::Instant::now() < deadline, "the import ended");
+            harness.step();
+            std::thread::sleep(Duration::from_millis(20));
+        }
+        harness.step();
+    };
+    let detections = |harness: &Harness<'_, AnnotatorApp>| {
+        harness
+            .state()
+            .document()
+            .map(|d| d.project.detections.clone())
+            .unwrap_or_default()
+    };
+    let folder = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("tests/data/pose2sim/balancing_cam01_json");
+    harness.state_mut().import_detections(&folder);
+    assert!(harness.state().importing_detections());
+    wait_import(&mut harness);
+    let imported = detections(&harness);
+    assert_eq!(imported.len(), 1, "{}", harness.state().status());
+    assert_eq!(imported[0].actor, "subject");
+    assert_eq!(imported[0].frames.len(), 20);
+    assert!(
+        harness.state().status().contains("20 frames"),
+        "{}",
+        harness.state().status()
+    );
+    // The solve uses them: the in-betweens near the detected frames are detected, not
+    // interpolated.
+    let detected = |h: &Harness<'_, AnnotatorApp>| {
+        h.state().solution().is_some_and(|s| {
+            s.actors.iter().any(|a| {
+                a.traces
+                    .iter()
+                    .flatten()
+                    .any(|t| t.origin == mocap_annotator::motion::JointOrigin::Detected)
+            })
+        })
+    };
+    let deadline = std::time::Instant::now() + Duration::from_secs(120);
+    while !detected(&harness) {
+        assert!(
+            std::time::Instant::now() < deadline,
+            "the solve used the detections within 2 minutes"
+        );
+        harness.step();
+        std::thread::sleep(Duration::from_millis(50));
+    }
+
+    harness.state_mut().undo();
+    harness.step();
+    assert!(detections(&harness).is_empty());
+
+    // Not OpenPose's: refused, the project unchanged.
+    let bad = tempfile::tempdir().unwrap();
+    std::fs::write(
+        bad.path().join("frame_0001.json"),
+        b"{\"people\": [{\"pose_keypoints_2d\": [1, 2]}]}",
+    )
+    .unwrap();
+    harness.state_mut().import_detections(bad.path());
+    wait_import(&mut harness);
+    assert!(detections(&harness).is_empty());
+    let status = harness.state().status().to_owned();
+    assert!(
+        status.contains("not imported") && status.contains("frame_0001.json"),
+        "{status}"
+    );
+    // A path that is not there: said at once.
+    harness
+        .state_mut()
+        .import_detections(&bad.path().join("missing"));
+    assert!(harness.state().status().contains("no such file"));
+    assert_eq!(std::fs::read(&path).unwrap(), before);
+}
+
+/// The window runs the pose network after the tracking, as `solve` does: its proposals reach
+/// the solution, its results are kept beside the project, and Video > Pose network turns it
+/// off (the next answer has no proposals).
+#[test]
+fn the_window_runs_the_pose_network_and_turns_it_off() {
+    use mocap_annotator::motion::JointOrigin;
+    let (_dir, path) = demo_copy();
+    let mut harness = harness_opening(&path);
+    let proposed = |h: &Harness<'_, AnnotatorApp>| {
+        h.state().solution().is_some_and(|s| {
+            s.actors.iter().any(|a| {
+                a.traces
+                    .iter()
+                    .flatten()
+                    .any(|t| t.origin == JointOrigin::Proposed)
+            })
+        })
+    };
+    let wait = |harness: &mut Harness<'_, AnnotatorApp>, want: bool, what: &str| {
+        let deadline = std::time::Instant::now() + Duration::from_secs(240);
+        while proposed(harness) != want {
+            assert!(std::time::Instant::now() < deadline, "{what}");
+            harness.step();
+            std::thread::sleep(Duration::from_millis(50));
+        }
+    };
+    wait(
+        &mut harness,
+        true,
+        "the network's proposals within 4 minutes",
+    );
+    assert!(harness.state().solve_error().is_none());
+    assert!(
+        path.with_file_name("balancing.pose-cache.json").is_file(),
+        "the network's results kept beside the project"
+    );
+    harness.state_mut().set_use_network(false);
+    wait(&mut harness, false, "a solution without the network");
+}

@@ -147,6 +147,15 @@ fn train_prior(args: &EvalArgs, out: &Path) -> Result<()> {
     std::io::Write::write_all(&mut temporary, text.as_bytes())
         .and_then(|()| temporary.as_file().sync_all())
         .with_context(|| format!("{}: cannot write", out.display()))?;
+    // Readable by all, as the repository's other files (a temporary file is private).
+    #[cfg(unix)]
+    {
+        use std::os::unix::fs::PermissionsExt;
+        temporary
+            .as_file()
+            .set_permissions(std::fs::Permissions::from_mode(0o644))
+            .with_context(|| format!("{}: cannot write", out.display()))?;
+    }
     temporary
         .persist(out)
         .with_context(|| format!("{}: cannot write", out.display()))?;

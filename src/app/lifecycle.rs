@@ -54,6 +54,8 @@ impl AnnotatorApp {
         if let Some(job) = self.cut_detection.take() {
             job.cancel();
         }
+        // Detections read for the project being replaced are not given to the new one.
+        self.detections_import = None;
         self.detect_cuts_when_opened = false;
         self.doc = Some(doc);
         self.clip = clip;

@@ -12,6 +12,7 @@
 
 pub mod cut_detection_job;
 mod cuts;
+pub mod detections_import;
 pub mod document;
 mod editing;
 mod exports;
@@ -184,6 +185,10 @@ pub struct AnnotatorApp {
     aspect_offered_for: Option<PathBuf>,
     /// Shot cuts being detected in the video.
     cut_detection: Option<CutDetectionJob>,
+    /// Detections being read (File > Import detections).
+    detections_import: Option<detections_import::DetectionsImportJob>,
+    /// Run the pose network on the video after each solve (Video > Pose network).
+    use_network: bool,
     /// Detect the shot cuts once the video opens (a new project from a video).
     detect_cuts_when_opened: bool,
     /// The timeline's in-between quality steps of a solution.
@@ -216,6 +221,8 @@ enum PromptKind {
     LocateVideo,
     /// Another view's video (File > Add view…).
     AddView,
+    /// Detections of another program (File > Import detections…).
+    ImportDetections,
     SaveAs,
     Export(ExportKind),
 }
@@ -401,6 +408,8 @@ impl AnnotatorApp {
             overlay_export: None,
             aspect_offered_for: None,
             cut_detection: None,
+            detections_import: None,
+            use_network: true,
             detect_cuts_when_opened: false,
             inbetween_quality: None,
         };
@@ -571,6 +580,7 @@ impl eframe::App for AnnotatorApp {
         self.poll_solver();
         self.poll_overlay_export();
         self.poll_cut_detection();
+        self.poll_detections_import();
         if self.solver.tracking_progress().is_some() {
             // The progress bar moves without input.
             ctx.request_repaint_after(Duration::from_millis(200));

@@ -5,8 +5,11 @@
 //! project has a video, with the in-betweens fitted to the joints tracked in it
 //! ([`track_solution`], as `solve` does; its progress is shared with the window and a newer
 //! request cancels it; the spans an edit did not touch keep their 2D tracks, see
-//! [`TrackCache`]). The window keeps the newest generation it asked for and drops older
-//! answers; it never waits for the thread.
+//! [`TrackCache`]), and then, unless the window turned it off, with every actor fitted again
+//! with what the pose network sees in the video ([`refine_with_network`], as `solve` does;
+//! its results are kept per frame in memory and beside the project file, so that an edit
+//! re-runs it only where the regions it looks at moved). The window keeps the newest
+//! generation it asked for and drops older answers; it never waits for the thread.
 
 use std::path::PathBuf;
 use std::sync::Arc;
@@ -17,10 +20,15 @@ use std::thread::JoinHandle;
 use std::time::{Duration, Instant};
 
 use crate::motion::incremental::refit_edited_keyframe;
+use crate::motion::network::NetworkSettings;
 use crate::motion::{
-    InbetweenSettings, Solution, SolveError, TrackCache, solve_project, track_solution,
+    InbetweenSettings, Solution, SolveError, TrackCache, refine_with_network, solve_project,
+    track_solution,
 };
+use crate::pose::cache::{CacheKey, PoseCache};
+use crate::pose::model::LandmarkModel;
 use crate::project::{CameraMotion, ClipInfo, Project};
+use crate::video::FrameSource;
 use crate::video::probe::source_options;
 use crate::video::{GrayReadAhead, SourceOptions};
 
@@ -36,6 +44,10 @@ struct Request {
     previous: Option<Arc<Solution>>,
     /// The project's video, to track the in-betweens in.
     video: Option<PathBuf>,
+    /// Run the pose network on the video after the tracking.
+    network: bool,
+    /// The project's file, beside which the network's results are kept.
+    project_file: Option<PathBuf>,
 }
 
 /// Which answer of a request a reply is.
@@ -47,6 +59,8 @@ pub enum SolveStage {
     Full,
     /// The full solve with the in-betweens fitted to the video's tracks.
     Tracked,
+    /// The tracked solve fitted again with the pose network's proposals and directions.
+    Network,
 }
 
 /// An answer of the solver thread.
@@ -76,6 +90,8 @@ pub struct BackgroundSolver {
     wanted: Arc<AtomicU64>,
     /// The tracking's progress in thousandths, or [`NOT_TRACKING`].
     tracking: Arc<AtomicU64>,
+    /// The pose network's progress in thousandths, or [`NOT_TRACKING`].
+    network: Arc<AtomicU64>,
     /// The generation whose last answer was taken.
     answered: u64,
     latest: LatestAnswer,
@@ -90,11 +106,13 @@ impl BackgroundSolver {
         let busy = Arc::new(AtomicU64::new(0));
         let wanted = Arc::new(AtomicU64::new(0));
         let tracking = Arc::new(AtomicU64::new(NOT_TRACKING));
+        let network = Arc::new(AtomicU64::new(NOT_TRACKING));
         let latest: LatestAnswer = Arc::new(Mutex::new(None));
         let shared = Shared {
             busy: Arc::clone(&busy),
             wanted: Arc::clone(&wanted),
             tracking: Arc::clone(&tracking),
+            network: Arc::clone(&network),
             latest: Arc::clone(&latest),
         };
         let thread = std::thread::Builder::new()
@@ -109,6 +127,7 @@ impl BackgroundSolver {
             busy,
             wanted,
             tracking,
+            network,
             answered: 0,
             latest,
         }
@@ -121,8 +140,10 @@ impl BackgroundSolver {
         Arc::clone(&self.latest)
     }
 
-    /// Asks for a solve (with `video`, the in-betweens are then tracked in it); returns its
-    /// generation.
+    /// Asks for a solve (with `video`, the in-betweens are then tracked in it, and with
+    /// `network` the pose network run on it, its results kept beside `project_file`); returns
+    /// its generation.
+    #[allow(clippy::too_many_arguments)]
     pub fn request(
         &mut self,
         project: Arc<Project>,
@@ -130,6 +151,8 @@ impl BackgroundSolver {
         scope: EditScope,
         previous: Option<Arc<Solution>>,
         video: Option<PathBuf>,
+        network: bool,
+        project_file: Option<PathBuf>,
     ) -> u64 {
         self.next_generation += 1;
         let generation = self.next_generation;
@@ -142,6 +165,8 @@ impl BackgroundSolver {
                 scope,
                 previous,
                 video,
+                network,
+                project_file,
             });
         }
         generation
@@ -168,6 +193,12 @@ impl BackgroundSolver {
     /// being tracked.
     pub fn tracking_progress(&self) -> Option<f32> {
         let value = self.tracking.load(Ordering::SeqCst);
+        (value != NOT_TRACKING && self.is_busy()).then(|| value as f32 / 1000.0)
+    }
+
+    /// The pose network's progress (0 to 1) while it runs for the newest request.
+    pub fn network_progress(&self) -> Option<f32> {
+        let value = self.network.load(Ordering::SeqCst);
         (value != NOT_TRACKING && self.is_busy()).then(|| value as f32 / 1000.0)
     }
 
@@ -221,6 +252,7 @@ struct Shared {
     busy: Arc<AtomicU64>,
     wanted: Arc<AtomicU64>,
     tracking: Arc<AtomicU64>,
+    network: Arc<AtomicU64>,
     latest: LatestAnswer,
 }
 
@@ -233,8 +265,14 @@ fn run(requests: Receiver<Request>, replies: Sender<SolveReply>, notify: Notify,
         busy,
         wanted,
         tracking,
+        network,
         latest,
     } = shared;
+    // The pose network, loaded when first wanted (None inside: it cannot be).
+    let mut model: Option<Option<NetworkSettings>> = None;
+    // The video's colour frames for it, and its results so far.
+    let mut rgba: Option<(PathBuf, SourceOptions, Option<FrameSource>)> = None;
+    let mut pose_cache: Option<PoseCache> = None;
     // The video stays open from one request to the next (None: it could not be opened).
     let mut source: Option<(PathBuf, SourceOptions, Option<GrayReadAhead>)> = None;
     // The 2D tracks of the spans tracked so far in that video.
@@ -342,9 +380,87 @@ fn run(requests: Receiver<Request>, replies: Sender<SolveReply>, notify: Notify,
             &mut progress,
         );
         tracking.store(NOT_TRACKING, Ordering::SeqCst);
-        busy.store(0, Ordering::SeqCst);
         // Cancelled: a newer request is waiting, and this answer would be dropped.
-        if tracked.is_ok() && !send(SolveStage::Tracked, true, Ok(Arc::new(solution))) {
+        if tracked.is_err() {
+            busy.store(0, Ordering::SeqCst);
+            continue;
+        }
+        let settings = if request.network && !solution.actors.is_empty() {
+            model
+                .get_or_insert_with(|| {
+                    LandmarkModel::bundled()
+                        .ok()
+                        .map(|model| NetworkSettings { model, step: 1 })
+                })
+                .as_ref()
+        } else {
+            None
+        };
+        let colour = match (settings, &request.video) {
+            (Some(_), Some(path)) => {
+                let options = source_options(&request.project, request.clip.fps);
+                if rgba
+                    .as_ref()
+                    .is_none_or(|(open, opened_with, _)| open != path || *opened_with != options)
+                {
+                    rgba = Some((path.clone(), options, FrameSource::open(path, options).ok()));
+                }
+                rgba.as_mut().and_then(|(path, options, frames)| {
+                    Some((path.clone(), *options, frames.as_mut()?))
+                })
+            }
+            _ => None,
+        };
+        let (Some(settings), Some((path, options, frames))) = (settings, colour) else {
+            busy.store(0, Ordering::SeqCst);
+            if !send(SolveStage::Tracked, true, Ok(Arc::new(solution))) {
+                return;
+            }
+            continue;
+        };
+        if !send(SolveStage::Tracked, false, Ok(Arc::new(solution.clone()))) {
+            return;
+        }
+        let key = CacheKey::new(settings.model.name(), &path, options.field_rate);
+        let cache_file = request.project_file.as_deref().map(PoseCache::file_beside);
+        if pose_cache.as_ref().is_none_or(|c| *c.key() != key) {
+            pose_cache = Some(match &cache_file {
+                Some(file) => PoseCache::load_or_new(file, key),
+                None => PoseCache::new(key),
+            });
+        }
+        let Some(cache) = pose_cache.as_mut() else {
+            busy.store(0, Ordering::SeqCst);
+            continue;
+        };
+        network.store(0, Ordering::SeqCst);
+        let mut progress = |done: u64, total: u64| {
+            network.store(1000 * done / total.max(1), Ordering::SeqCst);
+            still_wanted()
+        };
+        let refined = refine_with_network(
+            &request.project,
+            &request.clip,
+            &mut solution,
+            frames,
+            settings,
+            cache,
+            &mut progress,
+        );
+        network.store(NOT_TRACKING, Ordering::SeqCst);
+        busy.store(0, Ordering::SeqCst);
+        if let Some(file) = &cache_file {
+            // Only a cache: a folder that cannot take it costs the next edit the inference.
+            let _ = cache.save(file);
+        }
+        let sent = match refined {
+            Ok(_) => send(SolveStage::Network, true, Ok(Arc::new(solution))),
+            // A newer request is waiting.
+            Err(SolveError::Cancelled) => true,
+            // The network could not help: the tracked solution stands.
+            Err(_) => send(SolveStage::Tracked, true, Ok(Arc::new(solution))),
+        };
+        if !sent {
             return;
         }
     }

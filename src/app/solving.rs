@@ -21,8 +21,24 @@ impl AnnotatorApp {
         // that wait for its answer (the late overlay), rather than one per frame.
         let project = Arc::new(doc.project.clone());
         self.requested_project = Some(Arc::clone(&project));
-        self.solver
-            .request(project, clip, scope, self.solution.clone(), video);
+        let project_file = self.doc.as_ref().and_then(|d| d.path.clone());
+        self.solver.request(
+            project,
+            clip,
+            scope,
+            self.solution.clone(),
+            video,
+            self.use_network,
+            project_file,
+        );
+    }
+
+    /// Turns the pose network on or off, and solves again.
+    pub fn set_use_network(&mut self, on: bool) {
+        if self.use_network != on {
+            self.use_network = on;
+            self.request_solve(EditScope::Everything);
+        }
     }
 
     /// Takes the solver's answers that have arrived.

@@ -40,6 +40,34 @@ impl AnnotatorApp {
                     ui.close();
                     self.pick_view_video();
                 }
+                ui.menu_button("Import detections", |ui| {
+                    let can = self.doc.is_some() && !self.importing_detections();
+                    if ui
+                        .add_enabled(can, egui::Button::new("OpenPose JSON folder…"))
+                        .on_hover_text("BODY_25 or BODY_25B, one file per frame (as Pose2Sim writes them), for the current actor in the view in front")
+                        .clicked()
+                    {
+                        ui.close();
+                        match rfd::FileDialog::new().pick_folder() {
+                            Some(path) => self.import_detections(&path),
+                            None => self.prompt(PromptKind::ImportDetections),
+                        }
+                    }
+                    if ui
+                        .add_enabled(can, egui::Button::new("COCO keypoints (JSON)…"))
+                        .on_hover_text("COCO-style keypoint results (MediaPipe's, exported as COCO), for the current actor in the view in front")
+                        .clicked()
+                    {
+                        ui.close();
+                        match rfd::FileDialog::new()
+                            .add_filter("COCO keypoint results", &["json"])
+                            .pick_file()
+                        {
+                            Some(path) => self.import_detections(&path),
+                            None => self.prompt(PromptKind::ImportDetections),
+                        }
+                    }
+                });
                 ui.separator();
                 if ui
                     .add_enabled(self.doc.is_some(), egui::Button::new("Save  (Ctrl+S)"))
@@ -104,6 +132,15 @@ impl AnnotatorApp {
                     ui.close();
                     self.toggle_shot_cut();
                 }
+                ui.separator();
+                let mut network = self.use_network;
+                if ui
+                    .checkbox(&mut network, "Pose network")
+                    .on_hover_text("After each solve, run the pose network on the video: its 2D joints on the frames between key-frames and its bone directions in the fit (as `solve` does; `solve --no-network` leaves it out)")
+                    .changed()
+                {
+                    self.set_use_network(network);
+                }
             });
             ui.menu_button("Export", |ui| {
                 let ready = self.solution.is_some();
@@ -131,6 +168,10 @@ impl AnnotatorApp {
                 if let Some(done) = self.overlay_export_progress() {
                     progress_bar(ui, done, "writing the overlay video");
                 }
+                if self.importing_detections() {
+                    ui.spinner();
+                    ui.label("importing detections…");
+                }
                 if let Some(done) = self.cut_detection_progress() {
                     if ui.small_button("Cancel").clicked()
                         && let Some(job) = &self.cut_detection
@@ -143,9 +184,10 @@ impl AnnotatorApp {
                     if ui.small_button("Cancel").clicked() {
                         self.solver.cancel();
                     }
-                    match self.solver.tracking_progress() {
-                        Some(done) => progress_bar(ui, done, "tracking the in-betweens"),
-                        None => {
+                    match (self.solver.tracking_progress(), self.solver.network_progress()) {
+                        (Some(done), _) => progress_bar(ui, done, "tracking the in-betweens"),
+                        (None, Some(done)) => progress_bar(ui, done, "running the pose network"),
+                        (None, None) => {
                             ui.spinner();
                             ui.label("solving…");
                         }
@@ -157,6 +199,7 @@ impl AnnotatorApp {
                             SolveStage::Quick => "re-fitted",
                             SolveStage::Full => "solved",
                             SolveStage::Tracked => "solved and tracked",
+                            SolveStage::Network => "solved with the pose network",
                         },
                         elapsed.as_secs_f64() * 1e3
                     ));

@@ -11,7 +11,10 @@ impl AnnotatorApp {
             .and_then(|p| p.parent().map(Path::to_path_buf))
             .unwrap_or_else(|| std::env::current_dir().unwrap_or_default());
         let name = match &kind {
-            PromptKind::Open | PromptKind::LocateVideo | PromptKind::AddView => String::new(),
+            PromptKind::Open
+            | PromptKind::LocateVideo
+            | PromptKind::AddView
+            | PromptKind::ImportDetections => String::new(),
             PromptKind::SaveAs => "clip.mocap.json".into(),
             PromptKind::Export(ExportKind::Bvh) => "motion.bvh".into(),
             PromptKind::Export(ExportKind::Joints) => "joints.csv".into(),
@@ -31,6 +34,7 @@ impl AnnotatorApp {
             PromptKind::Open => self.open_path(&path),
             PromptKind::LocateVideo => self.relocate_video(&path),
             PromptKind::AddView => self.add_view(&path),
+            PromptKind::ImportDetections => self.import_detections(&path),
             PromptKind::SaveAs => self.save_as(&path),
             PromptKind::Export(e) => self.export(e, &path),
         }
@@ -86,6 +90,9 @@ impl AnnotatorApp {
                     format!("Where is the video of view {:?}?", self.front_view)
                 }
                 PromptKind::AddView => "Add a view: the video of another camera".to_owned(),
+                PromptKind::ImportDetections => {
+                    "Import detections: an OpenPose JSON folder or a COCO keypoints file".to_owned()
+                }
                 PromptKind::SaveAs => "Save the project as".to_owned(),
                 PromptKind::Export(_) => "Export to".to_owned(),
             };

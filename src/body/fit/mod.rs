@@ -198,6 +198,7 @@ pub struct KeyframeFit {
     /// Bones whose side in depth is uncertain: settled without a hint, and the other side
     /// costs less than [`UNCERTAIN_SIDE_COST`] more (the mirror pass's measure; without that
     /// pass, both sides were plausible at placement). A depth hint there would settle it.
+    /// Empty on frames of detections alone, which take no hints.
     pub guessed: Vec<Bone>,
     /// Image distance between each projected joint and its click (None where unmarked).
     pub reprojection_px: [Option<f64>; Joint::COUNT],
@@ -323,11 +324,19 @@ pub fn fit_actor_with(
             (pose, trials)
         });
         let mut any = false;
-        for ((pose, guessed), (tried_pose, trials)) in
-            fitted.iter_mut().zip(guessed.iter_mut()).zip(tried)
+        for (((pose, guessed), (tried_pose, trials)), observation) in fitted
+            .iter_mut()
+            .zip(guessed.iter_mut())
+            .zip(tried)
+            .zip(&observations)
         {
             *pose = tried_pose;
-            *guessed = trials.uncertain;
+            // Only a key-frame's sides are asked about: a frame of detections alone cannot
+            // take a hint (the window would mark every frame the network saw).
+            *guessed = match observation.evidence {
+                Evidence::Keyframe => trials.uncertain,
+                Evidence::Detections => Vec::new(),
+            };
             any |= trials.changed;
         }
         any
