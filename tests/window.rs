@@ -817,3 +817,53 @@ fn the_window_runs_the_pose_network_and_turns_it_off() {
     harness.state_mut().set_use_network(false);
     wait(&mut harness, false, "a solution without the network");
 }
+
+/// `P` on a frame between key-frames proposes the actor's joints there from the solution (the
+/// pose network's, once it ran) as clicks, making it a key-frame, as one edit that undo takes
+/// back; the joints already marked are kept.
+#[test]
+fn joints_are_proposed_on_a_new_keyframe_and_undone() {
+    use mocap_annotator::motion::JointOrigin;
+    let (_dir, path) = demo_copy();
+    let mut harness = harness_opening(&path);
+    let deadline = std::time::Instant::now() + Duration::from_secs(240);
+    let proposed = |h: &Harness<'_, AnnotatorApp>| {
+        h.state().solution().is_some_and(|s| {
+            s.actors.iter().any(|a| {
+                a.traces
+                    .get(15)
+                    .is_some_and(|t| t.iter().any(|j| j.origin == JointOrigin::Proposed))
+            })
+        })
+    };
+    while !proposed(&harness) {
+        assert!(std::time::Instant::now() < deadline, "the network's answer");
+        harness.step();
+        std::thread::sleep(Duration::from_millis(50));
+    }
+    let marks_at = |h: &Harness<'_, AnnotatorApp>, frame: u64| {
+        h.state().document().and_then(|d| {
+            d.project
+                .keyframes
+                .iter()
+                .find(|k| k.is_main_view() && k.frame == frame)
+                .and_then(|k| k.actors.get("subject"))
+                .map(|m| m.joints.len())
+        })
+    };
+    assert_eq!(marks_at(&harness, 15), None);
+    harness.state_mut().set_frame(15);
+    harness.state_mut().accept_proposal();
+    let proposed_marks = marks_at(&harness, 15).expect("frame 15 became a key-frame");
+    assert!(proposed_marks >= 14, "{proposed_marks} joints proposed");
+    assert!(
+        harness.state().status().contains("from the pose network"),
+        "{}",
+        harness.state().status()
+    );
+    // Again: nothing left to propose, nothing changed.
+    harness.state_mut().accept_proposal();
+    assert_eq!(marks_at(&harness, 15), Some(proposed_marks));
+    harness.state_mut().undo();
+    assert_eq!(marks_at(&harness, 15), None);
+}

@@ -21,6 +21,7 @@ mod lifecycle;
 mod panels;
 pub mod playback;
 mod playing;
+mod proposals;
 mod shortcuts;
 pub mod solver;
 mod solving;
@@ -517,6 +518,10 @@ pub const SHORTCUTS: &[(&str, &str)] = &[
     ("F  J  V", "floor tool / joint tool / select"),
     ("K", "add or remove a key-frame here"),
     ("C", "copy the previous key-frame's pose"),
+    (
+        "P",
+        "propose the joints not marked here from the solution (the pose network's where it ran)",
+    ),
     ("X", "a shot cut here: the frame begins a new shot (or not)"),
     ("O", "the selected joint is occluded (or not)"),
     (

@@ -93,6 +93,9 @@ impl AnnotatorApp {
         if pressed(Key::C, Modifiers::NONE) {
             self.copy_previous_pose();
         }
+        if pressed(Key::P, Modifiers::NONE) {
+            self.accept_proposal();
+        }
         if pressed(Key::X, Modifiers::NONE) {
             self.toggle_shot_cut();
         }

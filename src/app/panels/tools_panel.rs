@@ -217,6 +217,13 @@ impl AnnotatorApp {
         if ui.button("Copy previous key-frame's pose (C)").clicked() {
             self.copy_previous_pose();
         }
+        if ui
+            .button("Propose the joints not marked (P)")
+            .on_hover_text("From the solution on this frame: the pose network's joints where it ran; drag any to correct")
+            .clicked()
+        {
+            self.accept_proposal();
+        }
         if let Some(error) = &self.solve_error {
             ui.separator();
             ui.colored_label(Color32::from_rgb(255, 120, 90), error);
