@@ -810,6 +810,20 @@ fn the_window_runs_the_pose_network_and_turns_it_off() {
         "the network's proposals within 4 minutes",
     );
     assert!(harness.state().solve_error().is_none());
+    // Where a joint's value came from the network, its centre says so.
+    {
+        use mocap_annotator::scene::colors::PROPOSED_COLOR;
+        use mocap_annotator::scene::{OverlayStyle, overlay_primitives};
+        let state = harness.state();
+        let project = &state.document().expect("the demo").project;
+        let solution = state.solution().expect("a solution");
+        let proposed_centres =
+            overlay_primitives(project, Some(solution), 15, 15, &OverlayStyle::default())
+                .iter()
+                .filter(|p| p.color == PROPOSED_COLOR)
+                .count();
+        assert!(proposed_centres > 0, "no proposed joint drawn on frame 15");
+    }
     assert!(
         path.with_file_name("balancing.pose-cache.json").is_file(),
         "the network's results kept beside the project"

@@ -1,10 +1,15 @@
-//! Proposals (`P`): the joints of the current actor that are not marked on this frame, taken
-//! from the solution there (fitted to the pose network's 2D joints where it ran, else
-//! tracked or interpolated between the key-frames) as clicks to correct by dragging; the
-//! frame becomes a key-frame. One edit, which undo takes back.
+//! Proposals (`P`): the joints of the current actor that are not marked on this frame, as
+//! clicks to correct by dragging: where the pose network saw the joint, its own 2D point,
+//! marked occluded where its visibility is below [`OCCLUDED_BELOW`]; elsewhere the
+//! solution's joint there (tracked or interpolated between the key-frames). The frame becomes
+//! a key-frame. One edit, which undo takes back.
 
 use super::*;
 use crate::motion::JointOrigin;
+
+/// A network joint seen with less confidence than this is proposed as occluded (a guess,
+/// which the fit weighs less), as the user would mark a joint hidden behind the body.
+pub const OCCLUDED_BELOW: f64 = 0.5;
 
 impl AnnotatorApp {
     /// See the module doc.
@@ -49,41 +54,45 @@ impl AnnotatorApp {
                     .collect()
             })
             .unwrap_or_default();
-        let proposals: Vec<(Joint, [f64; 2])> = Joint::ALL
+        let traces = fitted.traces.get(frame as usize);
+        // (joint, px, from the network, occluded)
+        let proposals: Vec<(Joint, [f64; 2], bool, bool)> = Joint::ALL
             .into_iter()
             .filter(|j| !marked.contains(j))
             .filter_map(|j| {
-                let p = camera.camera.project(&joints[j.index()])?;
-                let inside = (0.0..width).contains(&p.x) && (0.0..height).contains(&p.y);
-                inside.then(|| {
-                    (
-                        j,
-                        [(p.x * 10.0).round() / 10.0, (p.y * 10.0).round() / 10.0],
-                    )
-                })
+                let trace = traces.map(|t| t[j.index()]);
+                let network = trace
+                    .filter(|t| t.origin == JointOrigin::Proposed)
+                    .and_then(|t| Some((t.target_px?, t.confidence)));
+                let (px, occluded) = match network {
+                    Some((px, confidence)) => (px, confidence < OCCLUDED_BELOW),
+                    None => {
+                        let p = camera.camera.project(&joints[j.index()])?;
+                        ([p.x, p.y], false)
+                    }
+                };
+                let inside = (0.0..width).contains(&px[0]) && (0.0..height).contains(&px[1]);
+                let rounded = px.map(|v| (v * 10.0).round() / 10.0);
+                inside.then_some((j, rounded, network.is_some(), occluded))
             })
             .collect();
         if proposals.is_empty() {
             self.status = format!("Every joint of {actor} in view is marked on frame {frame}.");
             return;
         }
-        let from_network = proposals
-            .iter()
-            .filter(|(j, _)| {
-                fitted
-                    .traces
-                    .get(frame as usize)
-                    .is_some_and(|t| t[j.index()].origin == JointOrigin::Proposed)
-            })
-            .count();
+        let from_network = proposals.iter().filter(|p| p.2).count();
+        let occluded = proposals.iter().filter(|p| p.3).count();
         let count = proposals.len();
         self.apply_edit(Self::joints_scope(at, &actor), false, |p| {
-            for (joint, px) in proposals {
+            for (joint, px, _, occluded) in proposals {
                 tools::place_joint(p, at, &actor, joint, px);
+                if occluded {
+                    tools::toggle_occluded(p, at, &actor, joint);
+                }
             }
         });
         self.status = format!(
-            "{count} joints of {actor} proposed on frame {frame} ({from_network} from the pose network): drag any to correct, undo takes them back."
+            "{count} joints of {actor} proposed on frame {frame} ({from_network} from the pose network, {occluded} of them barely visible: marked occluded): drag any to correct, undo takes them back."
         );
     }
 }

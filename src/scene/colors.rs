@@ -22,6 +22,10 @@ pub const GRID_COLOR: [f32; 4] = [1.0, 1.0, 1.0, 0.35];
 pub const CLICKED_COLOR: [f32; 4] = [1.0, 1.0, 1.0, 1.0];
 pub const OCCLUDED_COLOR: [f32; 4] = [0.6, 0.6, 0.6, 1.0];
 pub const TRACKED_COLOR: [f32; 4] = [0.3, 0.95, 1.0, 1.0];
+/// The centre of a joint fitted to the pose network's 2D joint (a proposal).
+pub const PROPOSED_COLOR: [f32; 4] = [0.8, 0.5, 1.0, 1.0];
+/// The centre of a joint fitted to another program's imported detection.
+pub const DETECTED_COLOR: [f32; 4] = [0.55, 1.0, 0.45, 1.0];
 pub const HIGHLIGHT_COLOR: [f32; 4] = [1.0, 1.0, 0.0, 1.0];
 /// A bone whose side in depth the fit could not settle (a depth hint would).
 pub const UNCERTAIN_COLOR: [f32; 4] = [1.0, 0.55, 0.0, 1.0];

@@ -17,8 +17,8 @@ use crate::project::{Project, ViewFrame};
 use crate::render::Primitive;
 
 use super::colors::{
-    CLICKED_COLOR, FLOOR_COLOR, GRID_COLOR, OCCLUDED_COLOR, TRACKED_COLOR, UNCERTAIN_COLOR,
-    actor_color,
+    CLICKED_COLOR, DETECTED_COLOR, FLOOR_COLOR, GRID_COLOR, OCCLUDED_COLOR, PROPOSED_COLOR,
+    TRACKED_COLOR, UNCERTAIN_COLOR, actor_color,
 };
 use super::skeletons::skeletons_at;
 
@@ -190,11 +190,18 @@ pub fn overlay_primitives<'a>(
                         style.joint_diameter_px
                     };
                     out.push(Primitive::disc(to_f32(p), diameter, skeleton.color));
-                    if origin == JointOrigin::Tracked {
+                    // Where the joint's value came from, as its centre's colour.
+                    let centre = match origin {
+                        JointOrigin::Tracked => Some(TRACKED_COLOR),
+                        JointOrigin::Proposed => Some(PROPOSED_COLOR),
+                        JointOrigin::Detected => Some(DETECTED_COLOR),
+                        _ => None,
+                    };
+                    if let Some(color) = centre {
                         out.push(Primitive::disc(
                             to_f32(p),
                             0.45 * style.joint_diameter_px,
-                            TRACKED_COLOR,
+                            color,
                         ));
                     }
                 }
