@@ -136,7 +136,7 @@ fn train_prior(args: &EvalArgs, out: &Path) -> Result<()> {
         poses.push((file, take_poses(&motion)));
     }
     let prior = train_on(&poses).context("training the pose prior")?;
-    let mut text = prior.to_json();
+    let mut text = prior.to_json().context("the trained pose prior")?;
     text.push('\n');
     let folder = out
         .parent()

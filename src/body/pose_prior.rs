@@ -250,8 +250,12 @@ impl PosePrior {
         Ok(prior)
     }
 
-    pub fn to_json(&self) -> String {
-        serde_json::to_string_pretty(self).unwrap_or_default()
+    /// The prior as the file holds it (refused where a value is not finite, which the file
+    /// could not give back).
+    pub fn to_json(&self) -> Result<String, PosePriorError> {
+        let text = serde_json::to_string_pretty(self)?;
+        PosePrior::from_json(&text)?;
+        Ok(text)
     }
 
     /// A part's mixture, if the prior has one.
@@ -545,7 +549,7 @@ mod tests {
         let poses = walking_poses();
         let prior = train(&poses, vec!["synthetic".into()], &TrainSettings::default())
             .expect("enough poses");
-        let round = PosePrior::from_json(&prior.to_json()).expect("round trip");
+        let round = PosePrior::from_json(&prior.to_json().expect("finite")).expect("round trip");
         assert_eq!(round, prior);
         // The knee bent backwards in depth (the shank mirrored through the image plane of a
         // camera looking along y) costs more than the pose itself.
@@ -597,7 +601,8 @@ mod tests {
         let mut prior =
             train(&walking_poses(), Vec::new(), &TrainSettings::default()).expect("enough poses");
         prior.parts[0].components[0].mean.pop();
-        let error = PosePrior::from_json(&prior.to_json()).unwrap_err();
+        let text = serde_json::to_string(&prior).expect("serializes");
+        let error = PosePrior::from_json(&text).unwrap_err();
         assert!(error.to_string().contains("wrong size"), "{error}");
         assert!(matches!(
             train(&walking_poses()[..3], Vec::new(), &TrainSettings::default()),
