@@ -171,7 +171,9 @@ pub struct FitSettings {
     pub stature_m: Option<f64>,
     /// Bone lengths the user measured, by [`Bone::index`].
     pub known_lengths_m: [Option<f64>; Bone::COUNT],
-    /// Iterations of each bundle adjustment.
+    /// Iterations of each bundle adjustment (10: measured over the 11 shared takes, 30 gave
+    /// the same figures, 8.22 / 12.62° against 8.23 / 12.48° with and without hints, in 336
+    /// ms instead of 232 for 30 key-frames).
     pub max_iterations: usize,
     /// The pose prior learned from motion capture (the shipped one by default; none to fit
     /// without it).
@@ -183,7 +185,7 @@ impl Default for FitSettings {
         Self {
             stature_m: None,
             known_lengths_m: [None; Bone::COUNT],
-            max_iterations: 30,
+            max_iterations: 10,
             pose_prior: PosePrior::shipped(),
         }
     }
@@ -419,14 +421,14 @@ mod tests {
             .enumerate()
             .map(|(k, p)| observe(p, &lengths, 10 * k as u64, true))
             .collect();
-        // A regression guard at today's figures (79 mm without the learned pose prior,
+        // A regression guard at today's figures (49 mm without the learned pose prior,
         // 101 mm with it: these swinging poses are the skeleton's, not people's, and the
         // prior, learned from motion capture, pulls them towards people's): with exact
         // clicks the truth still has a lower cost than where the bundle adjustment stops
         // (local minima; the figure moves between 36 and 101 mm with small changes of the
         // priors — see the README), so this guards against breakage, not for accuracy.
         for (pose_prior, bound_mm, stature_tolerance) in
-            [(None, 90.0, 0.05), (PosePrior::shipped(), 115.0, 0.08)]
+            [(None, 70.0, 0.05), (PosePrior::shipped(), 115.0, 0.08)]
         {
             let settings = FitSettings {
                 pose_prior,
