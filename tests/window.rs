@@ -20,7 +20,7 @@ use nalgebra::{Point2, Point3, Rotation3, Vector3};
 mod support;
 mod window_harness;
 
-use window_harness::{click, harness, settle};
+use window_harness::{click, harness, settle, solution_has_origin, step_until};
 
 fn camera() -> PinholeCamera {
     PinholeCamera::looking_at(
@@ -700,12 +700,9 @@ fn detections_are_imported_in_the_window_and_undone() {
     let before = std::fs::read(&path).unwrap();
     let mut harness = harness_opening(&path);
     let wait_import = |harness: &mut Harness<'_, AnnotatorApp>| {
-        let deadline = std::time::Instant::now() + Duration::from_secs(60);
-        while harness.state().importing_detections() {
-            assert!(std::time::Instant::now() < deadline, "the import ended");
-            harness.step();
-            std::thread::sleep(Duration::from_millis(20));
-        }
+        step_until(harness, Duration::from_secs(60), "the import ended", |h| {
+            !h.state().importing_detections()
+        });
         harness.step();
     };
     let detections = |harness: &Harness<'_, AnnotatorApp>| {
@@ -731,25 +728,12 @@ fn detections_are_imported_in_the_window_and_undone() {
     );
     // The solve uses them: the in-betweens near the detected frames are detected, not
     // interpolated.
-    let detected = |h: &Harness<'_, AnnotatorApp>| {
-        h.state().solution().is_some_and(|s| {
-            s.actors.iter().any(|a| {
-                a.traces
-                    .iter()
-                    .flatten()
-                    .any(|t| t.origin == mocap_annotator::motion::JointOrigin::Detected)
-            })
-        })
-    };
-    let deadline = std::time::Instant::now() + Duration::from_secs(120);
-    while !detected(&harness) {
-        assert!(
-            std::time::Instant::now() < deadline,
-            "the solve used the detections within 2 minutes"
-        );
-        harness.step();
-        std::thread::sleep(Duration::from_millis(50));
-    }
+    step_until(
+        &mut harness,
+        Duration::from_secs(120),
+        "the solve used the detections within 2 minutes",
+        |h| solution_has_origin(h, mocap_annotator::motion::JointOrigin::Detected, None),
+    );
 
     harness.state_mut().undo();
     harness.step();
@@ -786,23 +770,10 @@ fn the_window_runs_the_pose_network_and_turns_it_off() {
     use mocap_annotator::motion::JointOrigin;
     let (_dir, path) = demo_copy();
     let mut harness = harness_opening(&path);
-    let proposed = |h: &Harness<'_, AnnotatorApp>| {
-        h.state().solution().is_some_and(|s| {
-            s.actors.iter().any(|a| {
-                a.traces
-                    .iter()
-                    .flatten()
-                    .any(|t| t.origin == JointOrigin::Proposed)
-            })
-        })
-    };
     let wait = |harness: &mut Harness<'_, AnnotatorApp>, want: bool, what: &str| {
-        let deadline = std::time::Instant::now() + Duration::from_secs(240);
-        while proposed(harness) != want {
-            assert!(std::time::Instant::now() < deadline, "{what}");
-            harness.step();
-            std::thread::sleep(Duration::from_millis(50));
-        }
+        step_until(harness, Duration::from_secs(240), what, |h| {
+            solution_has_origin(h, JointOrigin::Proposed, None) == want
+        });
     };
     wait(
         &mut harness,
@@ -840,21 +811,12 @@ fn joints_are_proposed_on_a_new_keyframe_and_undone() {
     use mocap_annotator::motion::JointOrigin;
     let (_dir, path) = demo_copy();
     let mut harness = harness_opening(&path);
-    let deadline = std::time::Instant::now() + Duration::from_secs(240);
-    let proposed = |h: &Harness<'_, AnnotatorApp>| {
-        h.state().solution().is_some_and(|s| {
-            s.actors.iter().any(|a| {
-                a.traces
-                    .get(15)
-                    .is_some_and(|t| t.iter().any(|j| j.origin == JointOrigin::Proposed))
-            })
-        })
-    };
-    while !proposed(&harness) {
-        assert!(std::time::Instant::now() < deadline, "the network's answer");
-        harness.step();
-        std::thread::sleep(Duration::from_millis(50));
-    }
+    step_until(
+        &mut harness,
+        Duration::from_secs(240),
+        "the network's answer",
+        |h| solution_has_origin(h, JointOrigin::Proposed, Some(15)),
+    );
     let marks_at = |h: &Harness<'_, AnnotatorApp>, frame: u64| {
         h.state().document().and_then(|d| {
             d.project

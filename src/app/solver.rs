@@ -247,6 +247,44 @@ impl Drop for BackgroundSolver {
     }
 }
 
+/// A video kept open from one request to the next: opened again only when its path or the
+/// options it is read with change (one that cannot be opened is not tried again on every
+/// edit: the window reports the video's own errors).
+struct KeptOpen<T> {
+    open: Option<(PathBuf, SourceOptions, Option<T>)>,
+}
+
+impl<T> Default for KeptOpen<T> {
+    fn default() -> Self {
+        Self { open: None }
+    }
+}
+
+impl<T> KeptOpen<T> {
+    /// The frames of `path` read with `options` (None where it cannot be opened), and
+    /// whether they were opened just now.
+    fn get(
+        &mut self,
+        path: &std::path::Path,
+        options: SourceOptions,
+        open: impl FnOnce(&std::path::Path, SourceOptions) -> Option<T>,
+    ) -> (Option<&mut T>, bool) {
+        let stale = self
+            .open
+            .as_ref()
+            .is_none_or(|(kept, kept_options, _)| kept != path || *kept_options != options);
+        if stale {
+            self.open = Some((path.to_path_buf(), options, open(path, options)));
+        }
+        (
+            self.open
+                .as_mut()
+                .and_then(|(_, _, frames)| frames.as_mut()),
+            stale,
+        )
+    }
+}
+
 /// What the thread shares with the window.
 struct Shared {
     busy: Arc<AtomicU64>,
@@ -271,10 +309,10 @@ fn run(requests: Receiver<Request>, replies: Sender<SolveReply>, notify: Notify,
     // The pose network, loaded when first wanted (None inside: it cannot be).
     let mut model: Option<Option<NetworkSettings>> = None;
     // The video's colour frames for it, and its results so far.
-    let mut rgba: Option<(PathBuf, SourceOptions, Option<FrameSource>)> = None;
+    let mut rgba: KeptOpen<FrameSource> = KeptOpen::default();
     let mut pose_cache: Option<PoseCache> = None;
     // The video stays open from one request to the next (None: it could not be opened).
-    let mut source: Option<(PathBuf, SourceOptions, Option<GrayReadAhead>)> = None;
+    let mut source: KeptOpen<GrayReadAhead> = KeptOpen::default();
     // The 2D tracks of the spans tracked so far in that video.
     let mut cache = TrackCache::default();
     while let Ok(mut request) = requests.recv() {
@@ -340,18 +378,12 @@ fn run(requests: Receiver<Request>, replies: Sender<SolveReply>, notify: Notify,
                     || request.project.camera.motion == CameraMotion::Moving =>
             {
                 let options = source_options(&request.project, request.clip.fps);
-                if source
-                    .as_ref()
-                    .is_none_or(|(open, opened_with, _)| open != path || *opened_with != options)
-                {
-                    source = Some((
-                        path.clone(),
-                        options,
-                        GrayReadAhead::open(path, options).ok(),
-                    ));
+                let (frames, reopened) =
+                    source.get(path, options, |p, o| GrayReadAhead::open(p, o).ok());
+                if reopened {
                     cache = TrackCache::default();
                 }
-                source.as_mut().and_then(|(_, _, frames)| frames.as_mut())
+                frames
             }
             _ => None,
         };
@@ -396,22 +428,15 @@ fn run(requests: Receiver<Request>, replies: Sender<SolveReply>, notify: Notify,
         } else {
             None
         };
+        let options = source_options(&request.project, request.clip.fps);
         let colour = match (settings, &request.video) {
-            (Some(_), Some(path)) => {
-                let options = source_options(&request.project, request.clip.fps);
-                if rgba
-                    .as_ref()
-                    .is_none_or(|(open, opened_with, _)| open != path || *opened_with != options)
-                {
-                    rgba = Some((path.clone(), options, FrameSource::open(path, options).ok()));
-                }
-                rgba.as_mut().and_then(|(path, options, frames)| {
-                    Some((path.clone(), *options, frames.as_mut()?))
-                })
-            }
+            (Some(_), Some(path)) => rgba
+                .get(path, options, |p, o| FrameSource::open(p, o).ok())
+                .0
+                .map(|frames| (path, frames)),
             _ => None,
         };
-        let (Some(settings), Some((path, options, frames))) = (settings, colour) else {
+        let (Some(settings), Some((path, frames))) = (settings, colour) else {
             busy.store(0, Ordering::SeqCst);
             if !send(SolveStage::Tracked, true, Ok(Arc::new(solution))) {
                 return;
@@ -421,7 +446,7 @@ fn run(requests: Receiver<Request>, replies: Sender<SolveReply>, notify: Notify,
         if !send(SolveStage::Tracked, false, Ok(Arc::new(solution.clone()))) {
             return;
         }
-        let key = CacheKey::new(settings.model.name(), &path, options.field_rate);
+        let key = CacheKey::new(settings.model.name(), path, options.field_rate);
         let cache_file = request.project_file.as_deref().map(PoseCache::file_beside);
         if pose_cache.as_ref().is_none_or(|c| *c.key() != key) {
             pose_cache = Some(match &cache_file {

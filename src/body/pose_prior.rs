@@ -270,10 +270,9 @@ impl PosePrior {
     /// least. Zero where the prior has no such part.
     pub fn part_residuals(&self, part: PriorPart, features: &[f64; FEATURES], out: &mut [f64]) {
         out.fill(0.0);
-        let Some(mixture) = self.mixture(part) else {
-            return;
-        };
-        part_residuals(mixture, features, out);
+        if let Some(mixture) = self.mixture(part) {
+            mixture.component_residuals(mixture.best_component(features), features, out);
+        }
     }
 
     /// A whole pose's prior cost (the sum of squares of every part's residuals).
@@ -287,12 +286,6 @@ impl PosePrior {
             })
             .sum()
     }
-}
-
-/// See [`PosePrior::part_residuals`].
-fn part_residuals(mixture: &PartMixture, features: &[f64; FEATURES], out: &mut [f64]) {
-    let k = mixture.best_component(features);
-    mixture.component_residuals(k, features, out);
 }
 
 impl PartMixture {

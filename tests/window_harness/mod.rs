@@ -51,3 +51,37 @@ pub fn settle(harness: &mut Harness<'_, AnnotatorApp>) {
     );
     harness.run_steps(3);
 }
+
+/// Steps the window until `done` holds, failing with `what` after `timeout` (for the
+/// background work that answers in its own time: tracking, the pose network, imports).
+pub fn step_until(
+    harness: &mut Harness<'_, AnnotatorApp>,
+    timeout: Duration,
+    what: &str,
+    done: impl Fn(&Harness<'_, AnnotatorApp>) -> bool,
+) {
+    let deadline = std::time::Instant::now() + timeout;
+    while !done(harness) {
+        assert!(std::time::Instant::now() < deadline, "{what}");
+        harness.step();
+        std::thread::sleep(Duration::from_millis(50));
+    }
+}
+
+/// Whether the window's solution has a joint whose value came from `origin` (on `frame`
+/// only, when given).
+pub fn solution_has_origin(
+    harness: &Harness<'_, AnnotatorApp>,
+    origin: mocap_annotator::motion::JointOrigin,
+    frame: Option<usize>,
+) -> bool {
+    harness.state().solution().is_some_and(|s| {
+        s.actors.iter().any(|a| {
+            a.traces
+                .iter()
+                .enumerate()
+                .filter(|(f, _)| frame.is_none_or(|only| *f == only))
+                .any(|(_, t)| t.iter().any(|j| j.origin == origin))
+        })
+    })
+}
