@@ -554,10 +554,13 @@ impl Scratch {
                     .map(|(a, v)| (a, *v)),
             );
             let r = self.residuals[i];
+            // Column a of the column-major JᵀJ, rows b ≥ a (the entries are in index order).
+            let columns = jtj.as_mut_slice();
             for (n, &(a, va)) in entries.iter().enumerate() {
                 jtr[a] += va * r;
+                let column = &mut columns[a * k..(a + 1) * k];
                 for &(b, vb) in &entries[n..] {
-                    jtj[(b, a)] += va * vb;
+                    column[b] += va * vb;
                 }
             }
         }
