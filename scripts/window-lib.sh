@@ -3,9 +3,10 @@
 # repository) and DISPLAY set.
 
 # Starts the program on $1 with its figures written to $2 (its pid in $app), waits for its
-# window and sizes it $3 × $4 at the top left.
+# window and sizes it $3 × $4 at the top left; what follows $4 goes to the program's command
+# line.
 launch_window() {
-  MOCAP_ANNOTATOR_STATS="$2" "$root/target/release/mocap-annotator" "$1" 2>/dev/null &
+  MOCAP_ANNOTATOR_STATS="$2" "$root/target/release/mocap-annotator" "${@:5}" "$1" 2>/dev/null &
   app=$!
   for _ in $(seq 60); do
     xdotool search --name mocap-annotator >/dev/null 2>&1 && break

@@ -8,6 +8,7 @@ use std::process::ExitCode;
 use anyhow::{Context, Result, bail};
 use clap::{Parser, Subcommand, ValueEnum};
 
+use mocap_annotator::app::WindowOptions;
 use mocap_annotator::export::bvh::{BvhSettings, BvhUnit, RestPose};
 use mocap_annotator::export::outputs::{OutputRequest, OutputSource, write_outputs};
 use mocap_annotator::motion::network::NetworkSettings;
@@ -35,6 +36,9 @@ struct Cli {
     command: Option<Command>,
     /// A project (*.mocap.json) or a video to open in the window.
     file: Option<PathBuf>,
+    /// Open the window with the pose network off (Video > Pose network turns it on).
+    #[arg(long)]
+    no_network: bool,
 }
 
 #[derive(Subcommand, Debug)]
@@ -152,7 +156,12 @@ fn main() -> ExitCode {
         Some(Command::Solve(args)) => solve(&args),
         Some(Command::DetectCuts(args)) => detect_cuts_command(&args),
         Some(Command::ImportDetections(args)) => import_detections_command(&args),
-        None => open_window(cli.file.as_deref()),
+        None => open_window(
+            cli.file.as_deref(),
+            WindowOptions {
+                use_network: !cli.no_network,
+            },
+        ),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,
@@ -164,13 +173,13 @@ fn main() -> ExitCode {
     }
 }
 
-fn open_window(file: Option<&Path>) -> Result<()> {
+fn open_window(file: Option<&Path>, options: WindowOptions) -> Result<()> {
     if let Some(file) = file
         && !file.exists()
     {
         bail!("{}: no such file", file.display());
     }
-    mocap_annotator::app::run_window(file)
+    mocap_annotator::app::run_window(file, options)
         .map_err(|e| anyhow::anyhow!("cannot open the window: {e}"))
 }
 

@@ -803,6 +803,38 @@ fn the_window_runs_the_pose_network_and_turns_it_off() {
     wait(&mut harness, false, "a solution without the network");
 }
 
+/// `mocap-annotator --no-network PROJECT` opens the window with the pose network off: the
+/// solver's last answer is the tracked one, nothing was proposed and nothing kept beside the
+/// project.
+#[test]
+fn the_window_opened_without_the_network_never_runs_it() {
+    use mocap_annotator::app::WindowOptions;
+    use mocap_annotator::motion::JointOrigin;
+    let (_dir, path) = demo_copy();
+    let file = path.clone();
+    let mut harness = Harness::builder()
+        .with_size([1400.0, 860.0])
+        .with_max_steps(60)
+        .wgpu()
+        .build_eframe(move |cc| {
+            AnnotatorApp::with_options(
+                cc,
+                Some(&file),
+                WindowOptions {
+                    use_network: false,
+                },
+            )
+        });
+    step_until(
+        &mut harness,
+        Duration::from_secs(240),
+        "the tracked answer within 4 minutes",
+        |h| solution_has_origin(h, JointOrigin::Tracked, None) && !h.state().is_solving(),
+    );
+    assert!(!solution_has_origin(&harness, JointOrigin::Proposed, None));
+    assert!(!path.with_file_name("balancing.pose-cache.json").exists());
+}
+
 /// `P` on a frame between key-frames proposes the actor's joints there from the solution (the
 /// pose network's, once it ran) as clicks, making it a key-frame, as one edit that undo takes
 /// back; the joints already marked are kept.

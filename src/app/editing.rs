@@ -10,6 +10,7 @@ impl AnnotatorApp {
         };
         if doc.edit_merged(merge, change) {
             self.stats.edit_started = Some(Instant::now());
+            self.stats.edit_during_network = self.solver.network_progress().is_some();
             self.request_solve(scope);
             // Every edit is autosaved; the steps of a drag at most every second, and its
             // end when it stops.

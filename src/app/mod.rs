@@ -18,6 +18,7 @@ mod editing;
 mod exports;
 pub mod job;
 mod lifecycle;
+mod network_thread;
 mod panels;
 pub mod playback;
 mod playing;
@@ -105,6 +106,12 @@ struct Stats {
     frame_intervals_ms: Vec<f64>,
     edit_to_overlay_ms: Vec<f64>,
     edit_started: Option<Instant>,
+    /// Whether the pose network was running on the solver thread when the timed edit came.
+    edit_during_network: bool,
+    /// The playback intervals and edit latencies (also in the lists above) taken while the
+    /// pose network was running on the solver thread.
+    frame_intervals_during_network_ms: Vec<f64>,
+    edit_to_overlay_during_network_ms: Vec<f64>,
     /// An edit whose solution a frame has drawn, and that frame's number: the time is taken
     /// when the next frame starts (the drawn frame has then been rendered and shown).
     edit_drawn: Option<(Instant, u64)>,
@@ -352,6 +359,15 @@ impl AnnotatorApp {
     /// The application, with the view pipelines registered in egui's wgpu renderer (when
     /// there is one) and `file` opened if given.
     pub fn new(cc: &eframe::CreationContext<'_>, file: Option<&Path>) -> AnnotatorApp {
+        Self::with_options(cc, file, WindowOptions::default())
+    }
+
+    /// [`AnnotatorApp::new`] with the choices of the command line.
+    pub fn with_options(
+        cc: &eframe::CreationContext<'_>,
+        file: Option<&Path>,
+        options: WindowOptions,
+    ) -> AnnotatorApp {
         if let Some(render_state) = cc.wgpu_render_state.as_ref() {
             let renderer = ViewRenderer::new(&render_state.device, render_state.target_format);
             render_state
@@ -391,7 +407,7 @@ impl AnnotatorApp {
             last_view_3d: None,
             joint_drag_3d: None,
             orbit_follows: true,
-            solver: BackgroundSolver::spawn(Box::new(move || notify_ctx.request_repaint())),
+            solver: BackgroundSolver::spawn(move || notify_ctx.request_repaint()),
             solution: None,
             solve_error: None,
             last_solve: None,
@@ -410,7 +426,7 @@ impl AnnotatorApp {
             aspect_offered_for: None,
             cut_detection: None,
             detections_import: None,
-            use_network: true,
+            use_network: options.use_network,
             detect_cuts_when_opened: false,
             inbetween_quality: None,
         };
@@ -547,18 +563,20 @@ impl eframe::App for AnnotatorApp {
         if self.playback.is_some()
             && let Some(last) = self.stats.last_frame
         {
-            self.stats
-                .frame_intervals_ms
-                .push(now.duration_since(last).as_secs_f64() * 1e3);
+            let interval_ms = now.duration_since(last).as_secs_f64() * 1e3;
+            self.stats.frame_intervals_ms.push(interval_ms);
+            if self.solver.network_progress().is_some() {
+                self.stats
+                    .frame_intervals_during_network_ms
+                    .push(interval_ms);
+            }
         }
         self.stats.last_frame = Some(now);
         // An edit's solution drawn by an earlier frame is on the screen now.
         if let Some((started, drawn_by)) = self.stats.edit_drawn
             && ctx.cumulative_frame_nr() > drawn_by
         {
-            self.stats
-                .edit_to_overlay_ms
-                .push(now.duration_since(started).as_secs_f64() * 1e3);
+            self.record_edit_latency(now.duration_since(started).as_secs_f64() * 1e3);
             self.stats.edit_drawn = None;
         }
 
@@ -647,8 +665,21 @@ impl eframe::App for AnnotatorApp {
     }
 }
 
+/// What the command line chose for the window.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct WindowOptions {
+    /// Whether the pose network runs after each solve (Video > Pose network).
+    pub use_network: bool,
+}
+
+impl Default for WindowOptions {
+    fn default() -> Self {
+        Self { use_network: true }
+    }
+}
+
 /// Opens the window (blocks until it is closed).
-pub fn run_window(file: Option<&Path>) -> Result<(), eframe::Error> {
+pub fn run_window(file: Option<&Path>, window_options: WindowOptions) -> Result<(), eframe::Error> {
     let options = eframe::NativeOptions {
         viewport: egui::ViewportBuilder::default()
             .with_title("mocap-annotator")
@@ -663,7 +694,13 @@ pub fn run_window(file: Option<&Path>) -> Result<(), eframe::Error> {
     eframe::run_native(
         "mocap-annotator",
         options,
-        Box::new(move |cc| Ok(Box::new(AnnotatorApp::new(cc, file.as_deref())))),
+        Box::new(move |cc| {
+            Ok(Box::new(AnnotatorApp::with_options(
+                cc,
+                file.as_deref(),
+                window_options,
+            )))
+        }),
     )
 }
 

@@ -6,10 +6,11 @@
 //! ([`track_solution`], as `solve` does; its progress is shared with the window and a newer
 //! request cancels it; the spans an edit did not touch keep their 2D tracks, see
 //! [`TrackCache`]), and then, unless the window turned it off, with every actor fitted again
-//! with what the pose network sees in the video ([`refine_with_network`], as `solve` does;
-//! its results are kept per frame in memory and beside the project file, so that an edit
-//! re-runs it only where the regions it looks at moved). The window keeps the newest
-//! generation it asked for and drops older answers; it never waits for the thread.
+//! with what the pose network sees in the video: that last answer comes from a thread of its
+//! own at low priority ([`super::network_thread`]; its results are kept per frame in memory
+//! and beside the project file, so that an edit re-runs it only where the regions it looks at
+//! moved). The window keeps the newest generation it asked for and drops older answers; it
+//! never waits for the threads.
 
 use std::path::PathBuf;
 use std::sync::Arc;
@@ -20,19 +21,15 @@ use std::thread::JoinHandle;
 use std::time::{Duration, Instant};
 
 use crate::motion::incremental::refit_edited_keyframe;
-use crate::motion::network::NetworkSettings;
 use crate::motion::{
-    InbetweenSettings, Solution, SolveError, TrackCache, refine_with_network, solve_project,
-    track_solution,
+    InbetweenSettings, Solution, SolveError, TrackCache, solve_project, track_solution,
 };
-use crate::pose::cache::{CacheKey, PoseCache};
-use crate::pose::model::LandmarkModel;
 use crate::project::{CameraMotion, ClipInfo, Project};
-use crate::video::FrameSource;
 use crate::video::probe::source_options;
 use crate::video::{GrayReadAhead, SourceOptions};
 
 use super::document::EditScope;
+use super::network_thread::{self, NetworkJob, NetworkShared};
 
 /// One request: solve this project.
 #[derive(Debug)]
@@ -75,7 +72,7 @@ pub struct SolveReply {
 }
 
 /// No tracking under way (the value of the shared progress).
-const NOT_TRACKING: u64 = u64::MAX;
+pub(super) const NOT_TRACKING: u64 = u64::MAX;
 
 /// A handle on the solver thread.
 #[derive(Debug)]
@@ -83,9 +80,12 @@ pub struct BackgroundSolver {
     requests: Option<Sender<Request>>,
     replies: Receiver<SolveReply>,
     thread: Option<JoinHandle<()>>,
+    network_thread: Option<JoinHandle<()>>,
     next_generation: u64,
     /// The generation being solved (0: idle), shared with the thread.
     busy: Arc<AtomicU64>,
+    /// The generation the network's thread works on (0: idle).
+    network_busy: Arc<AtomicU64>,
     /// The newest generation the window wants; older work is abandoned.
     wanted: Arc<AtomicU64>,
     /// The tracking's progress in thousandths, or [`NOT_TRACKING`].
@@ -97,34 +97,54 @@ pub struct BackgroundSolver {
     latest: LatestAnswer,
 }
 
-type Notify = Box<dyn Fn() + Send>;
+/// Asks the window to draw a frame (an answer has come).
+pub(super) type Notify = Arc<dyn Fn() + Send + Sync>;
 
 impl BackgroundSolver {
-    pub fn spawn(notify: Notify) -> BackgroundSolver {
+    pub fn spawn(notify: impl Fn() + Send + Sync + 'static) -> BackgroundSolver {
+        let notify: Notify = Arc::new(notify);
         let (request_tx, request_rx) = mpsc::channel::<Request>();
+        let (job_tx, job_rx) = mpsc::channel::<NetworkJob>();
         let (reply_tx, reply_rx) = mpsc::channel();
         let busy = Arc::new(AtomicU64::new(0));
+        let network_busy = Arc::new(AtomicU64::new(0));
         let wanted = Arc::new(AtomicU64::new(0));
         let tracking = Arc::new(AtomicU64::new(NOT_TRACKING));
         let network = Arc::new(AtomicU64::new(NOT_TRACKING));
         let latest: LatestAnswer = Arc::new(Mutex::new(None));
         let shared = Shared {
             busy: Arc::clone(&busy),
+            network_busy: Arc::clone(&network_busy),
             wanted: Arc::clone(&wanted),
             tracking: Arc::clone(&tracking),
-            network: Arc::clone(&network),
             latest: Arc::clone(&latest),
         };
+        let network_shared = NetworkShared {
+            busy: Arc::clone(&network_busy),
+            wanted: Arc::clone(&wanted),
+            progress: Arc::clone(&network),
+            latest: Arc::clone(&latest),
+        };
+        let network_notify = Arc::clone(&notify);
+        let network_replies = reply_tx.clone();
+        let network_thread = std::thread::Builder::new()
+            .name("pose network".into())
+            .spawn(move || {
+                network_thread::run(job_rx, network_replies, network_notify, network_shared)
+            })
+            .ok();
         let thread = std::thread::Builder::new()
             .name("solver".into())
-            .spawn(move || run(request_rx, reply_tx, notify, shared))
+            .spawn(move || run(request_rx, reply_tx, job_tx, notify, shared))
             .ok();
         BackgroundSolver {
             requests: Some(request_tx),
             replies: reply_rx,
             thread,
+            network_thread,
             next_generation: 0,
             busy,
+            network_busy,
             wanted,
             tracking,
             network,
@@ -183,10 +203,12 @@ impl BackgroundSolver {
         self.wanted.load(Ordering::SeqCst)
     }
 
-    /// Whether the thread is solving something still wanted.
+    /// Whether the threads are solving something still wanted.
     pub fn is_busy(&self) -> bool {
-        let busy = self.busy.load(Ordering::SeqCst);
-        busy != 0 && busy == self.wanted()
+        let wanted = self.wanted();
+        [&self.busy, &self.network_busy]
+            .iter()
+            .any(|busy| busy.load(Ordering::SeqCst) == wanted && wanted != 0)
     }
 
     /// The tracking's progress (0 to 1) while the in-betweens of the newest request are
@@ -199,7 +221,8 @@ impl BackgroundSolver {
     /// The pose network's progress (0 to 1) while it runs for the newest request.
     pub fn network_progress(&self) -> Option<f32> {
         let value = self.network.load(Ordering::SeqCst);
-        (value != NOT_TRACKING && self.is_busy()).then(|| value as f32 / 1000.0)
+        let working = self.network_busy.load(Ordering::SeqCst) == self.wanted();
+        (value != NOT_TRACKING && working).then(|| value as f32 / 1000.0)
     }
 
     /// The answers that arrived for the newest generation (older ones are dropped).
@@ -241,7 +264,11 @@ impl Drop for BackgroundSolver {
     fn drop(&mut self) {
         self.wanted.store(u64::MAX, Ordering::SeqCst);
         self.requests = None;
-        if let Some(thread) = self.thread.take() {
+        // The solver thread's end closes the network's jobs, which ends that thread.
+        for thread in [self.thread.take(), self.network_thread.take()]
+            .into_iter()
+            .flatten()
+        {
             let _ = thread.join();
         }
     }
@@ -250,7 +277,7 @@ impl Drop for BackgroundSolver {
 /// A video kept open from one request to the next: opened again only when its path or the
 /// options it is read with change (one that cannot be opened is not tried again on every
 /// edit: the window reports the video's own errors).
-struct KeptOpen<T> {
+pub(super) struct KeptOpen<T> {
     open: Option<(PathBuf, SourceOptions, Option<T>)>,
 }
 
@@ -263,7 +290,7 @@ impl<T> Default for KeptOpen<T> {
 impl<T> KeptOpen<T> {
     /// The frames of `path` read with `options` (None where it cannot be opened), and
     /// whether they were opened just now.
-    fn get(
+    pub(super) fn get(
         &mut self,
         path: &std::path::Path,
         options: SourceOptions,
@@ -288,9 +315,9 @@ impl<T> KeptOpen<T> {
 /// What the thread shares with the window.
 struct Shared {
     busy: Arc<AtomicU64>,
+    network_busy: Arc<AtomicU64>,
     wanted: Arc<AtomicU64>,
     tracking: Arc<AtomicU64>,
-    network: Arc<AtomicU64>,
     latest: LatestAnswer,
 }
 
@@ -298,19 +325,20 @@ struct Shared {
 /// when it arrives (see [`BackgroundSolver::latest_answer`]).
 pub type LatestAnswer = Arc<Mutex<Option<(u64, Arc<Solution>)>>>;
 
-fn run(requests: Receiver<Request>, replies: Sender<SolveReply>, notify: Notify, shared: Shared) {
+fn run(
+    requests: Receiver<Request>,
+    replies: Sender<SolveReply>,
+    network_jobs: Sender<NetworkJob>,
+    notify: Notify,
+    shared: Shared,
+) {
     let Shared {
         busy,
+        network_busy,
         wanted,
         tracking,
-        network,
         latest,
     } = shared;
-    // The pose network, loaded when first wanted (None inside: it cannot be).
-    let mut model: Option<Option<NetworkSettings>> = None;
-    // The video's colour frames for it, and its results so far.
-    let mut rgba: KeptOpen<FrameSource> = KeptOpen::default();
-    let mut pose_cache: Option<PoseCache> = None;
     // The video stays open from one request to the next (None: it could not be opened).
     let mut source: KeptOpen<GrayReadAhead> = KeptOpen::default();
     // The 2D tracks of the spans tracked so far in that video.
@@ -417,75 +445,32 @@ fn run(requests: Receiver<Request>, replies: Sender<SolveReply>, notify: Notify,
             busy.store(0, Ordering::SeqCst);
             continue;
         }
-        let settings = if request.network && !solution.actors.is_empty() {
-            model
-                .get_or_insert_with(|| {
-                    LandmarkModel::bundled()
-                        .ok()
-                        .map(|model| NetworkSettings { model, step: 1 })
-                })
-                .as_ref()
-        } else {
-            None
-        };
-        let options = source_options(&request.project, request.clip.fps);
-        let colour = match (settings, &request.video) {
-            (Some(_), Some(path)) => rgba
-                .get(path, options, |p, o| FrameSource::open(p, o).ok())
-                .0
-                .map(|frames| (path, frames)),
-            _ => None,
-        };
-        let (Some(settings), Some((path, frames))) = (settings, colour) else {
-            busy.store(0, Ordering::SeqCst);
-            if !send(SolveStage::Tracked, true, Ok(Arc::new(solution))) {
-                return;
+        let video = match &request.video {
+            Some(video) if request.network && !solution.actors.is_empty() => video.clone(),
+            _ => {
+                busy.store(0, Ordering::SeqCst);
+                if !send(SolveStage::Tracked, true, Ok(Arc::new(solution))) {
+                    return;
+                }
+                continue;
             }
-            continue;
         };
         if !send(SolveStage::Tracked, false, Ok(Arc::new(solution.clone()))) {
             return;
         }
-        let key = CacheKey::new(settings.model.name(), path, options.field_rate);
-        let cache_file = request.project_file.as_deref().map(PoseCache::file_beside);
-        if pose_cache.as_ref().is_none_or(|c| *c.key() != key) {
-            pose_cache = Some(match &cache_file {
-                Some(file) => PoseCache::load_or_new(file, key),
-                None => PoseCache::new(key),
-            });
-        }
-        let Some(cache) = pose_cache.as_mut() else {
-            busy.store(0, Ordering::SeqCst);
-            continue;
+        // The network's thread answers last; this one is free for the next edit.
+        let job = NetworkJob {
+            generation,
+            project: Arc::clone(&request.project),
+            clip: request.clip,
+            solution,
+            video,
+            project_file: request.project_file.clone(),
+            started,
         };
-        network.store(0, Ordering::SeqCst);
-        let mut progress = |done: u64, total: u64| {
-            network.store(1000 * done / total.max(1), Ordering::SeqCst);
-            still_wanted()
-        };
-        let refined = refine_with_network(
-            &request.project,
-            &request.clip,
-            &mut solution,
-            frames,
-            settings,
-            cache,
-            &mut progress,
-        );
-        network.store(NOT_TRACKING, Ordering::SeqCst);
+        network_busy.store(generation, Ordering::SeqCst);
         busy.store(0, Ordering::SeqCst);
-        if let Some(file) = &cache_file {
-            // Only a cache: a folder that cannot take it costs the next edit the inference.
-            let _ = cache.save(file);
-        }
-        let sent = match refined {
-            Ok(_) => send(SolveStage::Network, true, Ok(Arc::new(solution))),
-            // A newer request is waiting.
-            Err(SolveError::Cancelled) => true,
-            // The network could not help: the tracked solution stands.
-            Err(_) => send(SolveStage::Tracked, true, Ok(Arc::new(solution))),
-        };
-        if !sent {
+        if network_jobs.send(job).is_err() {
             return;
         }
     }

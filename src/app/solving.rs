@@ -65,9 +65,7 @@ impl AnnotatorApp {
                         if drawn_early.is_some() {
                             // An earlier frame drew this answer and has been shown: this
                             // frame's start stops the clock.
-                            self.stats
-                                .edit_to_overlay_ms
-                                .push(started.elapsed().as_secs_f64() * 1e3);
+                            self.record_edit_latency(started.elapsed().as_secs_f64() * 1e3);
                         } else {
                             self.stats.edit_drawn = Some((started, now_nr));
                             // The next frame, which stops the clock, comes at once.

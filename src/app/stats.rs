@@ -16,6 +16,14 @@ impl AnnotatorApp {
         }
     }
 
+    /// One edit's time from the edit to the frame on screen that shows its answer.
+    pub(super) fn record_edit_latency(&mut self, ms: f64) {
+        self.stats.edit_to_overlay_ms.push(ms);
+        if self.stats.edit_during_network {
+            self.stats.edit_to_overlay_during_network_ms.push(ms);
+        }
+    }
+
     pub(super) fn write_stats(&self) {
         let Some(path) = &self.stats_path else { return };
         let round = |v: f64| (v * 100.0).round() / 100.0;
@@ -28,6 +36,14 @@ impl AnnotatorApp {
                 .iter()
                 .map(|(frames, median)| serde_json::json!([frames, round(*median)]))
                 .collect::<Vec<_>>(),
+            "frames_during_network": self.stats.frame_intervals_during_network_ms.len(),
+            "frame_interval_during_network_median_ms": round(median_ms(
+                &self.stats.frame_intervals_during_network_ms
+            )),
+            "edits_during_network": self.stats.edit_to_overlay_during_network_ms.len(),
+            "edit_to_overlay_during_network_median_ms": round(median_ms(
+                &self.stats.edit_to_overlay_during_network_ms
+            )),
             "edits": self.stats.edit_to_overlay_ms.len(),
             "edit_to_overlay_median_ms": round(median_ms(&self.stats.edit_to_overlay_ms)),
             "edit_solve_ms_stage": self
