@@ -46,6 +46,29 @@ fn mirrored(
 /// planar trunk's two sides often differ by less than the clicks' noise).
 const TRUNK_FLIP_MARGIN: f64 = 16.0;
 
+/// Whether a pose network that saw this frame (confidently) puts the trunk clearly nearer
+/// `candidate`'s side than `current`'s: the two sides' costs are then compared without the
+/// margin, which only stands against the clicks' noise where nothing else tells the sides
+/// apart.
+fn network_prefers_trunk(
+    observation: &KeyframeObservations,
+    candidate: &Pose,
+    current: &Pose,
+) -> bool {
+    let Some((network, confidence)) = observation
+        .prior
+        .as_ref()
+        .and_then(|prior| prior.bones[Bone::Trunk.index()])
+    else {
+        return false;
+    };
+    let angle = |pose: &Pose| {
+        let d = pose.direction(Bone::Trunk);
+        d.cross(&network).norm().atan2(d.dot(&network))
+    };
+    confidence >= 0.5 && angle(current) - angle(candidate) > 30f64.to_radians()
+}
+
 /// The trunk's mirror hypotheses: the neck on the other intersection of its ray with the
 /// sphere about the pelvis (the trunk leaning the other way in depth) — the chest alone, with
 /// the head and clavicles carried along, or with the pelvis too — and the hip line on its
@@ -127,7 +150,12 @@ pub(super) fn try_mirrors(
     // clear margin: without it a flip that the noise favours by a hair is taken.
     for flipped in mirrored_trunk(pose, lengths, &observation.camera) {
         let (candidate, cost) = refine_keyframe(observation, global, &flipped, 10, pose_prior);
-        if cost < best_cost - TRUNK_FLIP_MARGIN {
+        let margin = if network_prefers_trunk(observation, &candidate, pose) {
+            0.0
+        } else {
+            TRUNK_FLIP_MARGIN
+        };
+        if cost < best_cost - margin {
             *pose = candidate;
             best_cost = cost;
             changed = true;
@@ -164,4 +192,58 @@ pub(super) fn try_mirrors(
         }
     }
     MirrorTrials { changed, uncertain }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::body::Joint;
+    use crate::body::fit::DirectionPrior;
+    use nalgebra::{Point2, Point3, Vector3};
+
+    fn observation_with_trunk_prior(prior: Option<(Vector3<f64>, f64)>) -> KeyframeObservations {
+        let camera = PinholeCamera::looking_at(
+            1500.0,
+            Point2::new(960.0, 540.0),
+            Point3::new(0.0, -5.0, 1.5),
+            Point3::new(0.0, 0.0, 1.0),
+        )
+        .expect("a camera");
+        let mut observation = KeyframeObservations::clicked(0, camera, [None; Joint::COUNT]);
+        if let Some(trunk) = prior {
+            let mut bones = [None; Bone::COUNT];
+            bones[Bone::Trunk.index()] = Some(trunk);
+            observation.prior = Some(DirectionPrior { bones });
+        }
+        observation
+    }
+
+    fn leaning(toward_camera: f64) -> Pose {
+        let mut pose = Pose::rest(Point3::new(0.0, 0.0, 1.0), Rotation3::identity());
+        let upright = pose.direction(Bone::Trunk);
+        let lean = Vector3::new(0.0, -toward_camera, 1.0).normalize();
+        if let Some(turn) = Rotation3::rotation_between(&upright, &lean) {
+            pose.chest = turn * pose.chest;
+        }
+        pose
+    }
+
+    /// The trunk's flip margin gives way only to a confident network that puts the trunk
+    /// clearly on the candidate's side.
+    #[test]
+    fn only_a_confident_network_on_the_other_side_lifts_the_trunk_margin() {
+        let away = Vector3::new(0.0, 0.8, 0.6).normalize();
+        let (toward, other) = (leaning(0.8), leaning(-0.8));
+        let confident = observation_with_trunk_prior(Some((away, 0.9)));
+        assert!(network_prefers_trunk(&confident, &other, &toward));
+        assert!(!network_prefers_trunk(&confident, &toward, &other));
+        let unsure = observation_with_trunk_prior(Some((away, 0.3)));
+        assert!(!network_prefers_trunk(&unsure, &other, &toward));
+        let none = observation_with_trunk_prior(None);
+        assert!(!network_prefers_trunk(&none, &other, &toward));
+        // Two sides the network sees about as near: the margin stands.
+        let sideways =
+            observation_with_trunk_prior(Some((Vector3::new(1.0, 0.0, 1.0).normalize(), 0.9)));
+        assert!(!network_prefers_trunk(&sideways, &other, &toward));
+    }
 }
