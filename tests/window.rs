@@ -817,13 +817,7 @@ fn the_window_opened_without_the_network_never_runs_it() {
         .with_max_steps(60)
         .wgpu()
         .build_eframe(move |cc| {
-            AnnotatorApp::with_options(
-                cc,
-                Some(&file),
-                WindowOptions {
-                    use_network: false,
-                },
-            )
+            AnnotatorApp::with_options(cc, Some(&file), WindowOptions { use_network: false })
         });
     step_until(
         &mut harness,
