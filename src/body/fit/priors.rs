@@ -205,11 +205,21 @@ fn clavicle_angle_deg(chest: &Rotation3<f64>, clavicle: &Vector3<f64>, bone: Bon
 /// prior (at full confidence).
 pub(super) const DIRECTION_PRIOR_SIGMA_DEG: f64 = 20.0;
 
+/// Where the direction prior's Cauchy loss turns from quadratic to logarithmic, in σ: the
+/// network's directions are 18° off on average (σ is 20°), so its ordinary errors stay in the
+/// quadratic part and only its mistakes (a limb mirrored in depth, 90° and more) are
+/// discounted. (At 1 σ the prior gave a trunk 80° off 2.8 against 0.5 on its own side: not
+/// enough to move it. Measured on the lab clip, each camera alone, with the video: key-frames
+/// 116.5 mm on average against 131.2, root-relative 110.5 against 114.1; 3 σ gave 121.2 and
+/// 111.3.)
+pub(super) const DIRECTION_PRIOR_CAUCHY_SCALE: f64 = 2.0;
+
 /// The network's bone directions as one block per bone (reading that bone's direction
 /// only): the angle to the network's direction in σ, Cauchy-robust (its cost grows as
-/// ln(1 + x²)), so that where the clicks, the limits and the other bones disagree with a
-/// network's mistake (a limb mirrored in depth, a swapped side), the prior yields instead
-/// of pulling the pose apart. Weighted by the square root of the network's confidence.
+/// c² ln(1 + x²/c²), c = [`DIRECTION_PRIOR_CAUCHY_SCALE`]), so that where the clicks, the
+/// limits and the other bones disagree with a network's mistake (a limb mirrored in depth, a
+/// swapped side), the prior yields instead of pulling the pose apart. Weighted by the square
+/// root of the network's confidence.
 pub(super) fn add_direction_prior_blocks<'a>(
     problem: &mut LeastSquaresProblem<'a>,
     offset: usize,
@@ -241,7 +251,8 @@ pub(super) fn add_direction_prior_blocks<'a>(
             move |p, r| {
                 let d = direction(p, bone);
                 let angle = d.cross(&target).norm().atan2(d.dot(&target));
-                r[0] = cauchy(weight * angle);
+                let c = DIRECTION_PRIOR_CAUCHY_SCALE;
+                r[0] = c * cauchy(weight * angle / c);
             },
         );
     }
