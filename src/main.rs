@@ -166,11 +166,28 @@ fn main() -> ExitCode {
     match result {
         Ok(()) => ExitCode::SUCCESS,
         Err(error) => {
-            let message = format!("{error:#}").replace('\n', " ");
-            eprintln!("mocap-annotator: {message}");
+            eprintln!("mocap-annotator: {}", one_line_message(&error));
             ExitCode::FAILURE
         }
     }
+}
+
+/// The error and its causes on one line, each cause once: many of the library's errors
+/// already quote their cause (`cannot read the project file: No such file…`), which the
+/// chain would then repeat.
+fn one_line_message(error: &anyhow::Error) -> String {
+    let mut message = String::new();
+    for cause in error.chain() {
+        let text = cause.to_string();
+        if message.contains(&text) {
+            continue;
+        }
+        if !message.is_empty() {
+            message.push_str(": ");
+        }
+        message.push_str(&text);
+    }
+    message.replace('\n', " ")
 }
 
 fn open_window(file: Option<&Path>, options: WindowOptions) -> Result<()> {

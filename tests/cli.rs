@@ -138,7 +138,15 @@ fn empty_file() {
 
 #[test]
 fn missing_project_file() {
-    assert_fails_cleanly(&run_solve_bytes(None), &["cannot read the project file"]);
+    let outcome = run_solve_bytes(None);
+    assert_fails_cleanly(&outcome, &["cannot read the project file"]);
+    // The system's reason once (the error quotes its cause, which the chain repeated).
+    assert_eq!(
+        outcome.stderr().matches("os error").count(),
+        1,
+        "{}",
+        outcome.stderr()
+    );
 }
 
 #[test]
