@@ -708,6 +708,39 @@ pub fn run_window(file: Option<&Path>, window_options: WindowOptions) -> Result<
 mod tests {
     use super::*;
 
+    /// The timeline's strip rates the network's frames too: a frame whose joints the network
+    /// saw well is good, one where it saw half of them poorly stands out; key-frames and a
+    /// solution that never saw the video are not rated.
+    #[test]
+    fn the_quality_strip_rates_the_frames_the_network_saw() {
+        use crate::motion::{JointOrigin, JointTrace, PoseSource};
+        let demo = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+            .join("assets/demo/balancing.mocap.json");
+        let project = crate::project::load_project(&demo).unwrap();
+        let clip = project.clip().unwrap();
+        let mut solution = crate::motion::solve_project(&project, &clip).unwrap();
+        assert!(
+            inbetween_quality_steps(&solution)
+                .iter()
+                .all(Option::is_none)
+        );
+        let seen = |confidence| JointTrace {
+            origin: JointOrigin::Proposed,
+            confidence,
+            reprojection_px: Some(2.0),
+            target_px: Some([500.0, 500.0]),
+        };
+        let actor = &mut solution.actors[0];
+        let (good, poor) = (5, 6);
+        assert_eq!(actor.poses[good].1, PoseSource::Inbetween);
+        actor.traces[good] = [seen(0.9); Joint::COUNT];
+        actor.traces[poor] = std::array::from_fn(|i| seen(if i % 2 == 0 { 0.3 } else { 0.9 }));
+        let steps = inbetween_quality_steps(&solution);
+        assert_eq!(steps[good], Some(0));
+        assert!(steps[poor].is_some_and(|s| s >= 3), "{:?}", steps[poor]);
+        assert_eq!(steps[project.keyframes[0].frame as usize], None);
+    }
+
     /// A solution that arrives while a frame is laid out is drawn by that frame when it is
     /// prepared; another generation's, or a slot the solver holds, leaves the frame as it was.
     #[test]

@@ -114,43 +114,49 @@ impl AnnotatorApp {
 }
 
 /// The quality of every in-between, for the timeline's strip, in 8 steps (0 good … 7 bad):
-/// the share of joints whose track was lost (only interpolated), or the tracked joints'
-/// reprojection error, the worse over the actors; None on key-frames and where no actor was
-/// tracked (without a video every in-between is interpolated, which is no fault of the
-/// frame's).
+/// the share of joints that nothing saw well there (a lost track, only interpolated; a joint
+/// the pose network or a detector gave with a visibility under one half, or not at all), or
+/// the seen joints' reprojection error, the worse over the actors; None on key-frames and
+/// where no actor's in-betweens saw the video (without a video every in-between is
+/// interpolated, which is no fault of the frame's).
 pub(super) fn inbetween_quality_steps(solution: &Solution) -> Vec<Option<u8>> {
-    let tracked_actors: Vec<_> = solution
+    use crate::motion::PoseSource;
+    let saw_video = |t: &crate::motion::JointTrace| {
+        matches!(
+            t.origin,
+            JointOrigin::Tracked | JointOrigin::Proposed | JointOrigin::Detected
+        )
+    };
+    let seen_actors: Vec<_> = solution
         .actors
         .iter()
-        .filter(|a| {
-            a.traces
-                .iter()
-                .flatten()
-                .any(|t| t.origin == JointOrigin::Tracked)
-        })
+        .filter(|a| a.traces.iter().flatten().any(saw_video))
         .collect();
-    let frame_count = tracked_actors
+    let frame_count = seen_actors
         .iter()
         .map(|a| a.traces.len())
         .max()
         .unwrap_or(0);
     let step_of = |frame: usize| -> Option<u8> {
         let mut worst: Option<f32> = None;
-        for actor in &tracked_actors {
+        for actor in &seen_actors {
             let Some(trace) = actor.traces.get(frame) else {
                 continue;
             };
-            if trace.iter().any(|t| {
-                matches!(
-                    t.origin,
-                    JointOrigin::Clicked | JointOrigin::Edited | JointOrigin::Estimated
-                )
-            }) {
+            if actor
+                .poses
+                .get(frame)
+                .is_some_and(|(_, source)| *source == PoseSource::Keyframe)
+            {
                 return None;
             }
-            let lost = trace
+            let unseen = trace
                 .iter()
-                .filter(|t| t.origin == JointOrigin::Interpolated)
+                .filter(|t| match t.origin {
+                    JointOrigin::Interpolated | JointOrigin::Estimated => true,
+                    JointOrigin::Proposed | JointOrigin::Detected => t.confidence < 0.5,
+                    _ => false,
+                })
                 .count() as f32
                 / trace.len().max(1) as f32;
             let errors: Vec<f64> = trace.iter().filter_map(|t| t.reprojection_px).collect();
@@ -159,7 +165,7 @@ pub(super) fn inbetween_quality_steps(solution: &Solution) -> Vec<Option<u8>> {
             } else {
                 ((errors.iter().sum::<f64>() / errors.len() as f64 - 2.0) / 10.0) as f32
             };
-            let t = lost.max(error);
+            let t = unseen.max(error);
             worst = Some(worst.map_or(t, |w: f32| w.max(t)));
         }
         worst.map(|t| (t.clamp(0.0, 1.0) * 7.0).round() as u8)
