@@ -119,9 +119,13 @@ fn mirrored_trunk(pose: &Pose, lengths: &BoneLengths, camera: &PinholeCamera) ->
 }
 
 /// How close the cost of a bone's other side may come to its chosen side's for the side to
-/// count as uncertain: a cost is a sum of squared residuals in σ, so 4 is a likelihood ratio
-/// of e² ≈ 7 (the chosen side about 88 % likely against its mirror).
-pub const UNCERTAIN_SIDE_COST: f64 = 4.0;
+/// count as uncertain: a cost is a sum of squared residuals in σ, so 9 is a likelihood ratio
+/// of e^4.5 ≈ 90 under the fit's model, which is over-confident: measured over the 11 takes
+/// without hints, 9.9 % of the bones are marked and 13.2 % of those are more than 45° off
+/// (2.9 % of the others), and hints given where marked (331) take the direction error from
+/// 12.48° to 11.43°; at 4, 6.0 % marked, 9.9 % of them off, 191 hints 12.15°; at 16, 13.2 %
+/// marked, 11.9 % off, 477 hints 11.13°.
+pub const UNCERTAIN_SIDE_COST: f64 = 9.0;
 
 /// What the mirror pass did to one key-frame.
 #[derive(Debug, Clone, Default, PartialEq)]
