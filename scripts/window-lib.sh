@@ -17,6 +17,22 @@ launch_window() {
   xdotool windowsize "$window" "$3" "$4" windowmove "$window" 0 0
 }
 
+# Clicks three joints (head, right shoulder, right elbow) with the joint tool on frame 5 of
+# the demo (not a key-frame) in a $1 × $2 window, waiting $3 seconds after each.
+click_three_joints_on_frame_5() {
+  xdotool mousemove $((13 + 5 * ($1 - 21) / 99)) $(($2 - 58)) click 1
+  sleep 0.5
+  xdotool mousemove 192 60 click 1
+  sleep 0.5
+  local joint
+  for joint in "520 260" "440 440" "380 620"; do
+    # shellcheck disable=SC2086
+    mouse_at_image ${joint% *} ${joint#* } "$1" "$2"
+    xdotool click 1
+    sleep "$3"
+  done
+}
+
 # Moves the mouse to pixel ($1, $2) of the portrait 1080 × 1920 demo, fitted in the central
 # view of a $3 × $4 window (the tools panel 250 px wide, the 3D view 360 px, the image 129 px
 # shorter than the window, below a 28 px menu bar).

@@ -41,16 +41,7 @@ for run in $(seq "$runs"); do
     sleep 2.5
     # Three joints clicked on frame 5 (each edit solves again, and the network runs again on
     # the crops the edit moved).
-    xdotool mousemove $((13 + 5 * (w - 21) / 99)) $((h - 58)) click 1
-    sleep 0.5
-    xdotool mousemove 192 60 click 1
-    sleep 0.5
-    for joint in "520 260" "440 440" "380 620"; do
-      set -- $joint
-      mouse_at_image "$1" "$2" "$w" "$h"
-      xdotool click 1
-      sleep 1.5
-    done
+    click_three_joints_on_frame_5 "$w" "$h" 1.5
     xdotool mousemove 13 $((h - 58)) click 1
     sleep 0.3
     xdotool mousemove 26 $((h - 86)) click 1

@@ -35,16 +35,7 @@ for size in "${sizes[@]}"; do
     sleep 8
     # Three joints clicked with the joint tool on frame 5 (not a key-frame), each given time
     # to be solved and shown.
-    xdotool mousemove $((13 + 5 * (w - 21) / 99)) $((h - 58)) click 1
-    sleep 0.5
-    xdotool mousemove 192 60 click 1
-    sleep 0.5
-    for joint in "520 260" "440 440" "380 620"; do
-      set -- $joint
-      mouse_at_image "$1" "$2" "$w" "$h"
-      xdotool click 1
-      sleep 3
-    done
+    click_three_joints_on_frame_5 "$w" "$h" 3
     # Back to frame 0 and play the clip to its end (the figures are written then), once the
     # re-solve and re-tracking of the edits are done.
     xdotool mousemove 13 $((h - 58)) click 1

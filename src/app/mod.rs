@@ -708,17 +708,23 @@ pub fn run_window(file: Option<&Path>, window_options: WindowOptions) -> Result<
 mod tests {
     use super::*;
 
+    /// The demo project and its solve without the video.
+    fn demo_solved() -> (Project, Solution) {
+        let demo = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+            .join("assets/demo/balancing.mocap.json");
+        let project = crate::project::load_project(&demo).unwrap();
+        let clip = project.clip().unwrap();
+        let solution = crate::motion::solve_project(&project, &clip).unwrap();
+        (project, solution)
+    }
+
     /// The timeline's strip rates the network's frames too: a frame whose joints the network
     /// saw well is good, one where it saw half of them poorly stands out; key-frames and a
     /// solution that never saw the video are not rated.
     #[test]
     fn the_quality_strip_rates_the_frames_the_network_saw() {
         use crate::motion::{JointOrigin, JointTrace, PoseSource};
-        let demo = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
-            .join("assets/demo/balancing.mocap.json");
-        let project = crate::project::load_project(&demo).unwrap();
-        let clip = project.clip().unwrap();
-        let mut solution = crate::motion::solve_project(&project, &clip).unwrap();
+        let (project, mut solution) = demo_solved();
         assert!(
             inbetween_quality_steps(&solution)
                 .iter()
@@ -745,11 +751,9 @@ mod tests {
     /// prepared; another generation's, or a slot the solver holds, leaves the frame as it was.
     #[test]
     fn a_late_answer_is_drawn_by_the_frame_being_prepared_never_waited_for() {
-        let demo = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
-            .join("assets/demo/balancing.mocap.json");
-        let project = crate::project::load_project(&demo).unwrap();
+        let (project, solution) = demo_solved();
+        let solution = Arc::new(solution);
         let clip = project.clip().unwrap();
-        let solution = Arc::new(crate::motion::solve_project(&project, &clip).unwrap());
         let frame = project.keyframes[0].frame;
         let answer: LatestAnswer = Arc::new(Mutex::new(None));
         let drawn = Arc::new(Mutex::new(None));

@@ -10,7 +10,7 @@
 use std::path::PathBuf;
 use std::sync::Arc;
 use std::sync::atomic::{AtomicU64, Ordering};
-use std::sync::mpsc::{Receiver, Sender, TryRecvError};
+use std::sync::mpsc::{Receiver, Sender};
 use std::time::Instant;
 
 use crate::motion::network::NetworkSettings;
@@ -21,7 +21,9 @@ use crate::project::{ClipInfo, Project};
 use crate::video::FrameSource;
 use crate::video::probe::source_options;
 
-use super::solver::{KeptOpen, LatestAnswer, NOT_TRACKING, Notify, SolveReply, SolveStage};
+use super::solver::{
+    Answers, KeptOpen, LatestAnswer, NOT_TRACKING, Notify, SolveReply, SolveStage, newest,
+};
 
 /// A tracked solution for the network to refine.
 pub(super) struct NetworkJob {
@@ -61,18 +63,19 @@ pub(super) fn run(
         progress,
         latest,
     } = shared;
+    let answers = Answers {
+        replies,
+        latest,
+        notify,
+    };
     // The model, loaded when first wanted (None inside: it cannot be).
     let mut model: Option<Option<NetworkSettings>> = None;
     let mut frames: KeptOpen<FrameSource> = KeptOpen::default();
     let mut pose_cache: Option<PoseCache> = None;
-    while let Ok(mut job) = jobs.recv() {
-        loop {
-            match jobs.try_recv() {
-                Ok(newer) => job = newer,
-                Err(TryRecvError::Empty) => break,
-                Err(TryRecvError::Disconnected) => return,
-            }
-        }
+    while let Ok(first) = jobs.recv() {
+        let Some(job) = newest(&jobs, first) else {
+            return;
+        };
         let generation = job.generation;
         let still_wanted = || generation == wanted.load(Ordering::SeqCst);
         if !still_wanted() {
@@ -80,22 +83,7 @@ pub(super) fn run(
         }
         busy.store(generation, Ordering::SeqCst);
         let started = job.started;
-        let send = |stage, result: Result<Arc<Solution>, SolveError>| {
-            if let (Ok(solution), Ok(mut slot)) = (&result, latest.lock()) {
-                *slot = Some((generation, Arc::clone(solution)));
-            }
-            let sent = replies
-                .send(SolveReply {
-                    generation,
-                    stage,
-                    last: true,
-                    result,
-                    elapsed: started.elapsed(),
-                })
-                .is_ok();
-            notify();
-            sent
-        };
+        let send = |stage, result| answers.send(generation, started, stage, true, result);
         let settings = model
             .get_or_insert_with(|| {
                 LandmarkModel::bundled()

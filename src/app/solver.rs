@@ -312,6 +312,55 @@ impl<T> KeptOpen<T> {
     }
 }
 
+/// The newest of `first` and the messages already waiting behind it (None: the sender is
+/// gone).
+pub(super) fn newest<T>(receiver: &Receiver<T>, mut first: T) -> Option<T> {
+    loop {
+        match receiver.try_recv() {
+            Ok(newer) => first = newer,
+            Err(TryRecvError::Empty) => return Some(first),
+            Err(TryRecvError::Disconnected) => return None,
+        }
+    }
+}
+
+/// Where a thread's answers go: the slot a frame being drawn looks at, the window's channel,
+/// and the window's repaint.
+pub(super) struct Answers {
+    pub replies: Sender<SolveReply>,
+    pub latest: LatestAnswer,
+    pub notify: Notify,
+}
+
+impl Answers {
+    /// Sends one answer of `generation` (asked for at `started`); false once the window is
+    /// gone.
+    pub fn send(
+        &self,
+        generation: u64,
+        started: Instant,
+        stage: SolveStage,
+        last: bool,
+        result: Result<Arc<Solution>, SolveError>,
+    ) -> bool {
+        if let (Ok(solution), Ok(mut slot)) = (&result, self.latest.lock()) {
+            *slot = Some((generation, Arc::clone(solution)));
+        }
+        let sent = self
+            .replies
+            .send(SolveReply {
+                generation,
+                stage,
+                last,
+                result,
+                elapsed: started.elapsed(),
+            })
+            .is_ok();
+        (self.notify)();
+        sent
+    }
+}
+
 /// What the thread shares with the window.
 struct Shared {
     busy: Arc<AtomicU64>,
@@ -339,19 +388,20 @@ fn run(
         tracking,
         latest,
     } = shared;
+    let answers = Answers {
+        replies,
+        latest,
+        notify,
+    };
     // The video stays open from one request to the next (None: it could not be opened).
     let mut source: KeptOpen<GrayReadAhead> = KeptOpen::default();
     // The 2D tracks of the spans tracked so far in that video.
     let mut cache = TrackCache::default();
-    while let Ok(mut request) = requests.recv() {
+    while let Ok(first) = requests.recv() {
         // Only the newest request matters.
-        loop {
-            match requests.try_recv() {
-                Ok(newer) => request = newer,
-                Err(TryRecvError::Empty) => break,
-                Err(TryRecvError::Disconnected) => return,
-            }
-        }
+        let Some(request) = newest(&requests, first) else {
+            return;
+        };
         let generation = request.generation;
         let still_wanted = || generation == wanted.load(Ordering::SeqCst);
         if !still_wanted() {
@@ -359,22 +409,7 @@ fn run(
         }
         busy.store(generation, Ordering::SeqCst);
         let started = Instant::now();
-        let send = |stage, last, result: Result<Arc<Solution>, SolveError>| {
-            if let (Ok(solution), Ok(mut slot)) = (&result, latest.lock()) {
-                *slot = Some((generation, Arc::clone(solution)));
-            }
-            let sent = replies
-                .send(SolveReply {
-                    generation,
-                    stage,
-                    last,
-                    result,
-                    elapsed: started.elapsed(),
-                })
-                .is_ok();
-            notify();
-            sent
-        };
+        let send = |stage, last, result| answers.send(generation, started, stage, last, result);
         if let (EditScope::Joints { frame, actor }, Some(previous)) =
             (&request.scope, &request.previous)
             && let Some(quick) = refit_edited_keyframe(&request.project, previous, *frame, actor)
