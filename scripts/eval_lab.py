@@ -146,7 +146,8 @@ def view_keyframes(camera, args, view=None):
         if i == 0:
             kf["floor"] = [{"reference": "plate", "corners_px": corners}]
         joints = demo.joints_of(demo.select_subject(keypoint_people(camera, number), number))
-        if args.truth_clicks is not None:
+        if args.truth_clicks is not None and (
+                not args.truth_clicks_in or camera in args.truth_clicks_in.split(",")):
             truth_clicks(camera, number, joints, args.truth_clicks, offset)
         if args.oracle_hints:
             oracle_hints(camera, number, joints)
@@ -288,6 +289,8 @@ def main():
                     help="depth hints from the triangulation (an experiment, not a use)")
     ap.add_argument("--truth-clicks", type=float, metavar="NOISE_PX",
                     help="an experiment: the clicks on the TRC's projections plus this noise")
+    ap.add_argument("--truth-clicks-in", metavar="CAMERAS",
+                    help="with --truth-clicks: only in these cameras (comma-separated)")
     ap.add_argument("--keep")
     ap.add_argument("--extra", nargs="*", default=[])
     args = ap.parse_args()

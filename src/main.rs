@@ -13,6 +13,7 @@ use mocap_annotator::export::bvh::{BvhSettings, BvhUnit, RestPose};
 use mocap_annotator::export::outputs::{OutputRequest, OutputSource, write_outputs};
 use mocap_annotator::motion::network::NetworkSettings;
 use mocap_annotator::motion::shots::Shots;
+use mocap_annotator::motion::view_tracking::{ViewTrackCaches, ViewVideo, track_views};
 use mocap_annotator::motion::{
     InbetweenSettings, Solution, refine_with_network, solve_project, solve_project_tracked,
 };
@@ -386,6 +387,7 @@ fn solve_with_video(
             video.display()
         );
     }
+    track_other_views(project, project_path, clip, &mut solution)?;
     let Some(network) = network else {
         return Ok(solution);
     };
@@ -418,6 +420,61 @@ fn solve_with_video(
         eprintln!("mocap-annotator: warning: pose network, frame {frame}: {why}");
     }
     Ok(solution)
+}
+
+/// The other views' in-betweens tracked in their videos, and every actor fitted again with
+/// the joints tracked in all views ([`track_views`]). A view without a video is left out; one
+/// whose video cannot be read stops the solve, as the first view's does.
+fn track_other_views(
+    project: &Project,
+    project_path: &Path,
+    clip: &ClipInfo,
+    solution: &mut Solution,
+) -> Result<()> {
+    let mut opened = Vec::new();
+    for view in &solution.views {
+        let Some(view_project) = project.view_project(&view.id) else {
+            continue;
+        };
+        let Some(video) = view_project.video_file(project_path) else {
+            continue;
+        };
+        let options = source_options(&view_project, view.clip.fps);
+        let frames = GrayReadAhead::open(&video, options).map_err(|error| {
+            anyhow::anyhow!(
+                "view {:?}: cannot read its video {}: {error}; `--no-tracking` solves without \
+                 the videos (the in-betweens interpolated)",
+                view.id,
+                video.display()
+            )
+        })?;
+        opened.push((view.id.clone(), frames));
+    }
+    if opened.is_empty() {
+        return Ok(());
+    }
+    let mut videos: Vec<ViewVideo<'_>> = opened
+        .iter_mut()
+        .map(|(view, frames)| ViewVideo {
+            view: view.clone(),
+            frames,
+        })
+        .collect();
+    let stats = track_views(
+        project,
+        clip,
+        solution,
+        &mut videos,
+        &InbetweenSettings::default(),
+        &mut ViewTrackCaches::default(),
+        &mut progress_on_stderr("tracking the other views"),
+    )?;
+    for (first, last, why) in &stats.untracked_spans {
+        eprintln!(
+            "mocap-annotator: warning: frames {first}–{last} are interpolated, not tracked: {why}"
+        );
+    }
+    Ok(())
 }
 
 /// A progress callback that prints `what: N %` on stderr every tenth, once it has taken a

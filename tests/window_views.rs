@@ -20,9 +20,10 @@ use mocap_annotator::project::types::View;
 use mocap_annotator::project::{VideoInfo, ViewFrame};
 use nalgebra::{Point2, Point3, Rotation3, Vector3};
 
+mod support;
 mod window_harness;
 
-use window_harness::{click, harness, settle};
+use window_harness::{click, harness, settle, step_until};
 
 /// The side view: a portrait phone at 60 fps that started 0.2 s after the first view.
 const SIDE_SIZE: [u32; 2] = [1080, 1920];
@@ -325,4 +326,36 @@ fn a_view_added_from_a_video_opens_it_in_front() {
     harness.run_steps(2);
     assert!(harness.state().document().unwrap().project.views.is_empty());
     assert_eq!(harness.state().front_view(), "main");
+}
+
+/// A second view with its own video (the lab's camera 2 beside the demo's camera 1): once the
+/// first view's in-betweens are tracked, the solver thread tracks the second view's video too
+/// and fits every frame to both views' tracks.
+#[test]
+fn the_second_views_video_is_tracked_too() {
+    use mocap_annotator::app::WindowOptions;
+    let dir = tempfile::tempdir().unwrap();
+    let file = support::project_with_view(dir.path(), Some(&support::view_video()));
+    let mut harness = Harness::builder()
+        .with_size([1400.0, 860.0])
+        .with_max_steps(60)
+        .wgpu()
+        .build_eframe(move |cc| {
+            AnnotatorApp::with_options(cc, Some(&file), WindowOptions { use_network: false })
+        });
+    let tracked_frames = |h: &Harness<'_, AnnotatorApp>| {
+        h.state()
+            .solution()
+            .and_then(|s| s.tracks.clone())
+            .and_then(|t| Some(t.view(support::VIEW)?.get("subject")?.len()))
+            .unwrap_or(0)
+    };
+    step_until(
+        &mut harness,
+        Duration::from_secs(240),
+        "both views tracked within 4 minutes",
+        |h| tracked_frames(h) >= 30 && !h.state().is_solving(),
+    );
+    harness.run_steps(3);
+    assert!(harness.state().solve_error().is_none());
 }

@@ -5,13 +5,15 @@
 //! project has a video, with the in-betweens fitted to the joints tracked in it
 //! ([`track_solution`], as `solve` does; its progress is shared with the window and a newer
 //! request cancels it; the spans an edit did not touch keep their 2D tracks, see
-//! [`TrackCache`]), and then, unless the window turned it off, with every actor fitted again
+//! [`TrackCache`]; with several views, each other view's video is tracked too and every
+//! actor fitted again with all views' tracks, [`track_views`]), and then, unless the window turned it off, with every actor fitted again
 //! with what the pose network sees in the video: that last answer comes from a thread of its
 //! own at low priority ([`super::network_thread`]; its results are kept per frame in memory
 //! and beside the project file, so that an edit re-runs it only where the regions it looks at
 //! moved). The window keeps the newest generation it asked for and drops older answers; it
 //! never waits for the threads.
 
+use std::collections::BTreeMap;
 use std::path::PathBuf;
 use std::sync::Arc;
 use std::sync::Mutex;
@@ -21,6 +23,7 @@ use std::thread::JoinHandle;
 use std::time::{Duration, Instant};
 
 use crate::motion::incremental::refit_edited_keyframe;
+use crate::motion::view_tracking::{ViewTrackCaches, ViewVideo, track_views};
 use crate::motion::{
     InbetweenSettings, Solution, SolveError, TrackCache, solve_project, track_solution,
 };
@@ -41,6 +44,8 @@ struct Request {
     previous: Option<Arc<Solution>>,
     /// The project's video, to track the in-betweens in.
     video: Option<PathBuf>,
+    /// The other views' videos (by view id), tracked in too once the first view's is.
+    view_videos: Vec<(String, PathBuf)>,
     /// Run the pose network on the video after the tracking.
     network: bool,
     /// The project's file, beside which the network's results are kept.
@@ -160,9 +165,9 @@ impl BackgroundSolver {
         Arc::clone(&self.latest)
     }
 
-    /// Asks for a solve (with `video`, the in-betweens are then tracked in it, and with
-    /// `network` the pose network run on it, its results kept beside `project_file`); returns
-    /// its generation.
+    /// Asks for a solve (with `video`, the in-betweens are then tracked in it, and in the
+    /// other views' `view_videos`, and with `network` the pose network run on it, its results
+    /// kept beside `project_file`); returns its generation.
     #[allow(clippy::too_many_arguments)]
     pub fn request(
         &mut self,
@@ -171,6 +176,7 @@ impl BackgroundSolver {
         scope: EditScope,
         previous: Option<Arc<Solution>>,
         video: Option<PathBuf>,
+        view_videos: Vec<(String, PathBuf)>,
         network: bool,
         project_file: Option<PathBuf>,
     ) -> u64 {
@@ -185,6 +191,7 @@ impl BackgroundSolver {
                 scope,
                 previous,
                 video,
+                view_videos,
                 network,
                 project_file,
             });
@@ -397,6 +404,9 @@ fn run(
     let mut source: KeptOpen<GrayReadAhead> = KeptOpen::default();
     // The 2D tracks of the spans tracked so far in that video.
     let mut cache = TrackCache::default();
+    // The same for the other views' videos, by view id.
+    let mut view_sources: BTreeMap<String, KeptOpen<GrayReadAhead>> = BTreeMap::new();
+    let mut view_caches = ViewTrackCaches::default();
     while let Ok(first) = requests.recv() {
         // Only the newest request matters.
         let Some(request) = newest(&requests, first) else {
@@ -474,6 +484,49 @@ fn run(
             &mut cache,
             &mut progress,
         );
+        let tracked = tracked.and_then(|_| {
+            if solution.views.is_empty() || request.view_videos.is_empty() {
+                return Ok(());
+            }
+            for (view, _) in &request.view_videos {
+                view_sources.entry(view.clone()).or_default();
+            }
+            let wanted_views: BTreeMap<&String, &PathBuf> =
+                request.view_videos.iter().map(|(v, p)| (v, p)).collect();
+            view_sources.retain(|view, _| wanted_views.contains_key(view));
+            let mut videos = Vec::new();
+            for (view, source) in view_sources.iter_mut() {
+                let (Some(path), Some(solved)) = (
+                    wanted_views.get(view),
+                    solution.views.iter().find(|v| &v.id == view),
+                ) else {
+                    continue;
+                };
+                // A folder of images at the view's own rate.
+                let options = source_options(&request.project, solved.clip.fps);
+                let (frames, reopened) =
+                    source.get(path, options, |p, o| GrayReadAhead::open(p, o).ok());
+                if reopened {
+                    view_caches.forget(view);
+                }
+                if let Some(frames) = frames {
+                    videos.push(ViewVideo {
+                        view: view.clone(),
+                        frames,
+                    });
+                }
+            }
+            track_views(
+                &request.project,
+                &request.clip,
+                &mut solution,
+                &mut videos,
+                &InbetweenSettings::default(),
+                &mut view_caches,
+                &mut progress,
+            )
+            .map(|_| ())
+        });
         tracking.store(NOT_TRACKING, Ordering::SeqCst);
         // Cancelled: a newer request is waiting, and this answer would be dropped.
         if tracked.is_err() {

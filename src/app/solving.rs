@@ -17,6 +17,16 @@ impl AnnotatorApp {
             .as_ref()
             .filter(|(_, size)| *size == (clip.width, clip.height, clip.frame_count))
             .map(|(path, _)| path.clone());
+        // The other views' videos, tracked in once the first view's is.
+        let view_videos = match video {
+            Some(_) => doc
+                .project
+                .views
+                .iter()
+                .filter_map(|v| Some((v.id.clone(), self.view_video_file(&v.id)?)))
+                .collect(),
+            None => Vec::new(),
+        };
         // One copy of the project per request, shared by the solver thread and the frames
         // that wait for its answer (the late overlay), rather than one per frame.
         let project = Arc::new(doc.project.clone());
@@ -28,6 +38,7 @@ impl AnnotatorApp {
             scope,
             self.solution.clone(),
             video,
+            view_videos,
             self.use_network,
             project_file,
         );

@@ -58,7 +58,7 @@ impl AnnotatorApp {
     }
 
     /// The video file of a view, resolved against the project's folder.
-    fn view_video_file(&self, id: &str) -> Option<PathBuf> {
+    pub(super) fn view_video_file(&self, id: &str) -> Option<PathBuf> {
         let doc = self.doc.as_ref()?;
         let project_path = doc
             .path

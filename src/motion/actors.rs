@@ -17,10 +17,13 @@ use crate::body::fit::{
 };
 use crate::body::{Bone, Joint, Pose};
 use crate::geometry::rotation::slerp_rotation;
+use crate::project::types::MAIN_VIEW;
 use crate::project::{ClipInfo, Project};
 
 use super::cameras::FrameCamera;
-use super::evidence::{ExtraEvidence, FrameEvidence, actor_evidence};
+use super::evidence::{
+    ExtraEvidence, FrameEvidence, actor_evidence, actor_evidence_of_view, is_placeable,
+};
 use super::inbetween::JointTrace;
 use super::shots::{KeyedFrom, Shots, keyed_from};
 use super::views::{ViewCameras, merge_view_evidence};
@@ -116,7 +119,7 @@ pub fn actor_observations(
     actor_id: &str,
     cameras: &[FrameCamera],
 ) -> Vec<KeyframeObservations> {
-    actor_evidence(project, actor_id, cameras, ExtraEvidence::default())
+    actor_evidence(project, actor_id, cameras, ExtraEvidence::default(), None)
         .into_iter()
         .map(|e| e.observations)
         .collect()
@@ -142,23 +145,28 @@ pub fn solve_actors(
     let mut solutions = Vec::new();
     let mut failures = Vec::new();
     for actor in &project.actors {
-        let evidence = actor_evidence(&main, &actor.id, cameras, extra);
+        let tracked_in = |view: &str| extra.tracks?.view(view)?.get(&actor.id);
         let evidence = if view_projects.is_empty() {
-            evidence
+            actor_evidence(&main, &actor.id, cameras, extra, tracked_in(MAIN_VIEW))
         } else {
+            let evidence =
+                actor_evidence_of_view(&main, &actor.id, cameras, extra, tracked_in(MAIN_VIEW));
             let others: Vec<(&ViewCameras, Vec<FrameEvidence>)> = view_projects
                 .iter()
                 .map(|(view, view_project)| {
-                    let seen = actor_evidence(
+                    let seen = actor_evidence_of_view(
                         view_project,
                         &actor.id,
                         &view.cameras,
                         ExtraEvidence::default(),
+                        tracked_in(&view.id),
                     );
                     (*view, seen)
                 })
                 .collect();
-            merge_view_evidence(evidence, &others, cameras, clip)
+            let mut merged = merge_view_evidence(evidence, &others, cameras, clip);
+            merged.retain(is_placeable);
+            merged
         };
         if evidence.is_empty() {
             continue;

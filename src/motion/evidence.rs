@@ -15,6 +15,7 @@ use crate::project::{DepthHint, Project};
 use super::FrameCamera;
 use super::inbetween::{JointOrigin, JointTrace};
 use super::network::{NetworkCalibration, NetworkEvidence, NetworkFrame};
+use super::view_tracking::{TrackedFrame, TrackedJoints};
 
 /// The click uncertainty of a joint the user marked as seen, in pixels, at least...
 pub const CLICK_SIGMA_PX: f64 = 2.0;
@@ -48,15 +49,64 @@ pub struct ExtraEvidence<'a> {
     pub network: Option<&'a NetworkEvidence>,
     /// The pose prior learned from motion capture (the shipped one by default).
     pub pose_prior: PosePriorChoice,
+    /// The joints tracked in every view's video, when there are several views
+    /// ([`super::view_tracking`]).
+    pub tracks: Option<&'a TrackedJoints>,
 }
 
 /// The frames of one actor the fit is told of, in the project's key-frame order, then the
-/// network's frames between them in frame order.
+/// frames between them that a program saw (detections, the network, `tracked`: the joints
+/// tracked in this view's video, by frame, when several views are fitted together) in
+/// frame order.
 pub fn actor_evidence(
     project: &Project,
     actor_id: &str,
     cameras: &[FrameCamera],
     extra: ExtraEvidence<'_>,
+    tracked: Option<&std::collections::BTreeMap<u64, TrackedFrame>>,
+) -> Vec<FrameEvidence> {
+    let mut evidence = actor_evidence_of_view(project, actor_id, cameras, extra, tracked);
+    evidence.retain(is_placeable);
+    evidence
+}
+
+/// Whether the fit can place a frame's trunk: always on a key-frame (the user asked for it);
+/// between key-frames, where one view sees both hips and both shoulders, or each of them is
+/// seen by two views (and can be triangulated). One view's frame that misses a hip or a
+/// shoulder may still complete another view's of the same instant: with several views the
+/// rule is applied once they are merged ([`super::views::merge_view_evidence`]).
+pub fn is_placeable(evidence: &FrameEvidence) -> bool {
+    const TRUNK: [Joint; 4] = [
+        Joint::LeftHip,
+        Joint::RightHip,
+        Joint::LeftShoulder,
+        Joint::RightShoulder,
+    ];
+    let observations = &evidence.observations;
+    if observations.evidence == Evidence::Keyframe {
+        return true;
+    }
+    let one_view_sees_all = observations
+        .views()
+        .any(|view| TRUNK.iter().all(|j| view.joints[j.index()].is_some()));
+    let each_seen_twice = TRUNK.iter().all(|j| {
+        observations
+            .views()
+            .filter(|view| view.joints[j.index()].is_some())
+            .count()
+            >= 2
+    });
+    one_view_sees_all || each_seen_twice
+}
+
+/// [`actor_evidence`] of one view, before the frames whose trunk cannot be placed are left
+/// out (with several views, that is decided once the views are merged).
+pub fn actor_evidence_of_view(
+    project: &Project,
+    actor_id: &str,
+    cameras: &[FrameCamera],
+    extra: ExtraEvidence<'_>,
+    tracked: Option<&std::collections::BTreeMap<u64, TrackedFrame>>,
 ) -> Vec<FrameEvidence> {
     let network_frame = |frame: u64| -> Option<&NetworkFrame> {
         extra
@@ -136,6 +186,9 @@ pub fn actor_evidence(
     if let Some(network) = extra.network {
         frames.extend(network.usable(actor_id).map(|(frame, _)| frame));
     }
+    if let Some(tracked) = tracked {
+        frames.extend(tracked.keys().copied());
+    }
     for frame in frames {
         if keyed.contains(&frame) {
             continue;
@@ -154,16 +207,8 @@ pub fn actor_evidence(
             observations.prior = Some(network.direction_prior(&camera.camera));
             add_network_joints(&network, &mut observations, &mut traces);
         }
-        let trunk_seen = [
-            Joint::LeftHip,
-            Joint::RightHip,
-            Joint::LeftShoulder,
-            Joint::RightShoulder,
-        ]
-        .iter()
-        .all(|j| observations.joints[j.index()].is_some());
-        if !trunk_seen {
-            continue;
+        if let Some(joints) = tracked.and_then(|t| t.get(&frame)) {
+            add_tracked_joints(joints, &mut observations, &mut traces);
         }
         out.push(FrameEvidence {
             observations,
@@ -241,6 +286,41 @@ fn add_detected_joints(
         });
         traces[i] = JointTrace {
             origin: JointOrigin::Detected,
+            confidence: *confidence,
+            reprojection_px: None,
+            target_px: Some([point.x, point.y]),
+        };
+    }
+}
+
+/// The 2D uncertainty of a joint tracked in the video at full confidence, as a share of the
+/// tracked body's extent in the image (as an imported detection's).
+pub const TRACK_SIGMA_SHARE: f64 = 0.01;
+
+/// The joints tracked in the video for the joints `observations` does not have yet (a click,
+/// a detection and the network's joint win).
+fn add_tracked_joints(
+    joints: &TrackedFrame,
+    observations: &mut KeyframeObservations,
+    traces: &mut [JointTrace; Joint::COUNT],
+) {
+    let points: Vec<Point2<f64>> = joints.iter().flatten().map(|(p, _)| *p).collect();
+    let extent = extent_in_square_pixels(&points, observations.camera.pixel_aspect);
+    let sigma = (TRACK_SIGMA_SHARE * extent).max(CLICK_SIGMA_PX);
+    for (i, joint) in joints.iter().enumerate() {
+        let Some((point, confidence)) = joint else {
+            continue;
+        };
+        if observations.joints[i].is_some() || *confidence <= 0.0 {
+            continue;
+        }
+        observations.joints[i] = Some(JointObservation {
+            point_in_image: *point,
+            sigma_px: sigma / confidence.sqrt(),
+            depth: None,
+        });
+        traces[i] = JointTrace {
+            origin: JointOrigin::Tracked,
             confidence: *confidence,
             reprojection_px: None,
             target_px: Some([point.x, point.y]),

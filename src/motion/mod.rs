@@ -12,6 +12,7 @@ pub mod incremental;
 pub mod network;
 pub mod shots;
 pub mod tracking;
+pub mod view_tracking;
 pub mod views;
 
 use thiserror::Error;
@@ -84,6 +85,9 @@ pub struct Solution {
     pub actors: Vec<ActorSolution>,
     /// The actors with marks that could not be fitted yet, and why.
     pub actor_failures: Vec<SolveError>,
+    /// The joints tracked in every view's video, once [`view_tracking::track_views`] has
+    /// run (several views with their videos); what a later fit of the same clip reuses.
+    pub tracks: Option<std::sync::Arc<view_tracking::TrackedJoints>>,
 }
 
 impl Solution {
@@ -120,6 +124,7 @@ pub fn solve_project_with(
         views,
         actors,
         actor_failures,
+        tracks: None,
     })
 }
 
@@ -250,8 +255,10 @@ pub fn refine_with_network(
         progress,
     )
     .map_err(|_| SolveError::Cancelled)?;
+    let tracks = solution.tracks.clone();
     let extra = ExtraEvidence {
         network: Some(&evidence),
+        tracks: tracks.as_deref(),
         ..ExtraEvidence::default()
     };
     let (actors, failures) =

@@ -3,8 +3,11 @@
 
 #![allow(dead_code, clippy::expect_used)] // not every test file uses every clip
 
-use std::path::Path;
+use std::collections::BTreeMap;
+use std::path::{Path, PathBuf};
 use std::process::Command;
+
+use serde_json::{Value, json};
 
 /// A clip made by FFmpeg from a lavfi `source` (size and rate): `frames` frames, then `args`
 /// (filters and codec), written to `path`.
@@ -85,4 +88,102 @@ pub fn video_files_under(root: &Path) -> Vec<std::path::PathBuf> {
     }
     clips.sort();
     clips
+}
+
+/// The second view of the lab clip that the demo (its camera 1) has a video of: camera 2's
+/// first 40 frames (`tests/data/video/lab_balancing_cam02_first40.mp4`), OpenPose's keypoints
+/// of the subject on each (`tests/data/pose2sim/balancing_cam02_subject.json`).
+pub const VIEW: &str = "cam02";
+pub const VIEW_FRAMES: u64 = 40;
+
+/// Camera 2's keypoints: by frame, by joint name, (x, y, confidence); and its plate corners.
+pub struct ViewFixture {
+    pub frames: BTreeMap<u64, BTreeMap<String, [f64; 3]>>,
+    pub corners: Value,
+}
+
+pub fn view_fixture() -> ViewFixture {
+    let path = Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("tests/data/pose2sim/balancing_cam02_subject.json");
+    let value: Value =
+        serde_json::from_str(&std::fs::read_to_string(path).expect("the fixture reads"))
+            .expect("the fixture reads");
+    let frames = value["frames"]
+        .as_object()
+        .expect("the fixture reads")
+        .iter()
+        .map(|(frame, joints)| {
+            let joints = joints
+                .as_object()
+                .expect("the fixture reads")
+                .iter()
+                .map(|(name, v)| {
+                    let v: Vec<f64> = serde_json::from_value(v.clone()).expect("the fixture reads");
+                    (name.clone(), [v[0], v[1], v[2]])
+                })
+                .collect();
+            (frame.parse().expect("the fixture reads"), joints)
+        })
+        .collect();
+    ViewFixture {
+        frames,
+        corners: value["plate_corners_px"].clone(),
+    }
+}
+
+/// The demo project with camera 2 as a second view (`view_video`: its video's path, or none),
+/// written into `dir`.
+pub fn project_with_view(dir: &Path, view_video: Option<&Path>) -> PathBuf {
+    let demo = Path::new(env!("CARGO_MANIFEST_DIR")).join("assets/demo");
+    let mut project: Value = serde_json::from_str(
+        &std::fs::read_to_string(demo.join("balancing.mocap.json")).expect("the fixture reads"),
+    )
+    .expect("the fixture reads");
+    project["video"]["path"] = json!(demo.join("cam01.mp4"));
+    let fixture = view_fixture();
+    let keyframes = project["keyframes"]
+        .as_array_mut()
+        .expect("the fixture reads");
+    for frame in (0..VIEW_FRAMES).step_by(10) {
+        let joints: serde_json::Map<String, Value> = fixture.frames[&frame]
+            .iter()
+            .map(|(name, [x, y, confidence])| {
+                let mark = if *confidence < 0.3 {
+                    json!({ "px": [x, y], "occluded": true })
+                } else {
+                    json!({ "px": [x, y] })
+                };
+                (name.clone(), mark)
+            })
+            .collect();
+        let mut keyframe = json!({
+            "frame": frame,
+            "view": VIEW,
+            "actors": { "subject": { "joints": joints } },
+        });
+        if frame == 0 {
+            keyframe["floor"] = json!([{ "reference": "plate", "corners_px": fixture.corners }]);
+        }
+        keyframes.push(keyframe);
+    }
+    project["views"] = json!([{
+        "id": VIEW,
+        "video": {
+            "path": view_video,
+            "width": 1080, "height": 1920, "fps": 60.0, "frame_count": VIEW_FRAMES,
+        },
+        "camera": { "motion": "static" },
+        "time_offset_s": 0.0,
+    }]);
+    let path = dir.join("two views.mocap.json");
+    std::fs::write(
+        &path,
+        serde_json::to_string_pretty(&project).expect("the fixture reads"),
+    )
+    .expect("the fixture reads");
+    path
+}
+
+pub fn view_video() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/video/lab_balancing_cam02_first40.mp4")
 }
