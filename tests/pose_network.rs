@@ -163,3 +163,67 @@ fn a_file_that_is_not_the_model_is_refused_with_a_message() {
     };
     assert!(estimator.estimate(&frame, &roi).is_err());
 }
+
+/// The network looks at the frames between key-frames again on the region its own result
+/// suggests (as MediaPipe frames a body from its last result): there each result is the one
+/// of the region it suggests, within the cache's tolerance, or was refined as often as
+/// allowed; a key-frame keeps the region its clicks give.
+#[test]
+fn the_regions_between_keyframes_are_the_ones_the_network_suggests() {
+    use mocap_annotator::motion::network::{NetworkSettings, REFINEMENTS, roi_of, run_network};
+    use mocap_annotator::motion::solve_project;
+    use mocap_annotator::pose::cache::{CacheKey, PoseCache, rois_match};
+    use mocap_annotator::project::load_project;
+    use mocap_annotator::video::{FrameSource, SourceOptions};
+
+    let path =
+        std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("assets/demo/balancing.mocap.json");
+    let project = load_project(&path).unwrap();
+    let clip = project.clip().unwrap();
+    let solution = solve_project(&project, &clip).unwrap();
+    let video = path.with_file_name("cam01.mp4");
+    let mut frames = FrameSource::open(&video, SourceOptions::frame_rate(clip.fps)).unwrap();
+    let settings = NetworkSettings {
+        model: LandmarkModel::bundled().unwrap(),
+        step: 25,
+    };
+    let mut cache = PoseCache::new(CacheKey::new(settings.model.name(), &video, false));
+    let (evidence, stats) = run_network(
+        &project,
+        &solution,
+        &mut frames,
+        &settings,
+        &mut cache,
+        &mut |_, _| true,
+    )
+    .unwrap();
+    let seen = &evidence.actors["subject"];
+    // Key-frames 0, 10, ..., 90 and the frames 25 and 75 between them.
+    assert_eq!(seen.len(), 12, "{:?}", seen.keys().collect::<Vec<_>>());
+    let mut refined = 0;
+    for (&frame, found) in seen {
+        let keyframe = project.keyframe(frame);
+        if let Some(keyframe) = keyframe {
+            let clicks: [Option<Point2<f64>>; mocap_annotator::body::Joint::COUNT] =
+                std::array::from_fn(|i| {
+                    let joint = mocap_annotator::body::Joint::ALL[i];
+                    let px = keyframe.actors["subject"].joints.get(joint.name())?.px?;
+                    Some(Point2::new(px[0], px[1]))
+                });
+            let from_clicks = roi_of(&clicks).unwrap();
+            assert!(rois_match(&found.roi, &from_clicks), "key-frame {frame}");
+            continue;
+        }
+        let results = cache.result_count(frame);
+        let landmarks = cache.get(frame, &found.roi).unwrap();
+        let suggested = Roi::from_alignment_points(landmarks.alignment[0], landmarks.alignment[1]);
+        assert!(
+            rois_match(&found.roi, &suggested) || results == REFINEMENTS + 1,
+            "frame {frame}: {:?} against {suggested:?} after {results} results",
+            found.roi
+        );
+        refined += results - 1;
+    }
+    assert!(refined >= 1, "at least one region refined");
+    assert_eq!(stats.crops_run as usize, 10 + 2 + refined);
+}

@@ -1,7 +1,7 @@
 //! The pose network's evidence for a clip ([`crate::pose`]): for every actor the solution
 //! places in a frame, the network is run on the region about the actor (from the user's
-//! clicks on a key-frame, else from the solution's joints projected into the frame), on
-//! every core, each result kept in the [`PoseCache`] so that a re-solve never runs it twice.
+//! clicks on a key-frame, else from the solution's joints projected into the frame, and then
+//! again on the region its own result suggests, see [`run_network`]), on every core, each result kept in the [`PoseCache`] so that a re-solve never runs it twice.
 //!
 //! Each result is checked against what is known of the frame's left and right (the clicks,
 //! else the solution's prediction): a frame where the network's left limbs lie where the
@@ -106,16 +106,32 @@ pub struct NetworkStats {
 }
 
 /// One crop to run: the actor, the frame, where to look, and the 2D reference of its sides.
+#[derive(Debug, Clone)]
 struct Job {
     actor: String,
     frame: u64,
     roi: Roi,
     reference: [Option<Point2<f64>>; Joint::COUNT],
+    /// Its region comes from the user's clicks.
+    clicked: bool,
 }
+
+/// How many times a frame is looked at again on the region its own result suggests.
+pub const REFINEMENTS: usize = 2;
+// Every region a frame was run on stays in the cache, so that a re-solve finds them all.
+const _: () = assert!(REFINEMENTS < crate::pose::cache::PER_FRAME);
 
 /// Runs the network on every actor of `solution` in the frames it looks at: key-frames and
 /// every `settings.step`-th frame between (with `cache` results reused and new ones added).
-/// `progress(done, total)` returns false to cancel.
+/// Each region comes first from the clicks or the solution's joints; then, as MediaPipe
+/// frames a body from its previous result, each frame between key-frames is looked at again,
+/// up to [`REFINEMENTS`] times, on the region its own result suggests (its alignment points)
+/// where that is not the region it was run on (within the cache's tolerance): the solution's
+/// joints far from a key-frame frame the body loosely (tracked from the first and the last
+/// frame alone, the network's own metric points on the lab clip came 139–188 mm from the
+/// truth, root-relative, per camera; refined twice 120–128 mm, as MediaPipe's own tracking).
+/// A refined region that loses the person keeps the result before it. `progress(done,
+/// total)` returns false to cancel.
 pub fn run_network(
     project: &Project,
     solution: &Solution,
@@ -125,26 +141,111 @@ pub fn run_network(
     progress: &mut dyn FnMut(u64, u64) -> bool,
 ) -> Result<(NetworkEvidence, NetworkStats), Cancelled> {
     let mut stats = NetworkStats::default();
-    let jobs = jobs(project, solution, settings.step.max(1));
-    let mut evidence = NetworkEvidence::default();
-    let mut pending: Vec<Job> = Vec::new();
-    for job in jobs {
-        match cache.get(job.frame, &job.roi) {
-            Some(found) => {
-                stats.crops_cached += 1;
-                let frame = checked(found, &job.reference, &mut stats);
-                evidence
-                    .actors
-                    .entry(job.actor)
-                    .or_default()
-                    .insert(job.frame, frame);
+    let mut jobs = jobs(project, solution, settings.step.max(1));
+    let passes = REFINEMENTS as u64 + 1;
+    let pass_progress = |pass: u64| {
+        move |done: u64, total: u64| (pass * total.max(1) + done, passes * total.max(1))
+    };
+    let mut found = {
+        let to_overall = pass_progress(0);
+        estimate_jobs(&jobs, frames, settings, cache, &mut stats, &mut |d, t| {
+            let (d, t) = to_overall(d, t);
+            progress(d, t)
+        })?
+    };
+    for pass in 1..passes {
+        let again: Vec<(usize, Job)> = jobs
+            .iter()
+            .zip(&found)
+            .enumerate()
+            .filter_map(|(i, (job, found))| {
+                let found = found.as_ref()?;
+                // The clicks frame a key-frame's body better than the network's guess
+                // (refined too, the lab's key-frames: 1.3 mm worse on the mean of the four
+                // cameras, 10.7 mm on camera 2).
+                if job.clicked {
+                    return None;
+                }
+                let suggested = Roi::from_alignment_points(found.alignment[0], found.alignment[1]);
+                (suggested.is_valid()
+                    && found.presence >= MIN_PRESENCE
+                    && !crate::pose::cache::rois_match(&job.roi, &suggested))
+                .then(|| {
+                    (
+                        i,
+                        Job {
+                            roi: suggested,
+                            ..job.clone()
+                        },
+                    )
+                })
+            })
+            .collect();
+        if again.is_empty() {
+            break;
+        }
+        let (indices, refined_jobs): (Vec<usize>, Vec<Job>) = again.into_iter().unzip();
+        let to_overall = pass_progress(pass);
+        let mut refined_stats = NetworkStats::default();
+        let refined = estimate_jobs(
+            &refined_jobs,
+            frames,
+            settings,
+            cache,
+            &mut refined_stats,
+            &mut |d, t| {
+                let (d, t) = to_overall(d, t);
+                progress(d, t)
+            },
+        )?;
+        stats.crops_run += refined_stats.crops_run;
+        stats.crops_cached += refined_stats.crops_cached;
+        for ((i, job), result) in indices.into_iter().zip(refined_jobs).zip(refined) {
+            // A region that lost the person keeps the result before it.
+            if let Some(result) = result.filter(|r| r.presence >= MIN_PRESENCE) {
+                jobs[i] = job;
+                found[i] = Some(result);
             }
-            None => pending.push(job),
+        }
+    }
+    let mut evidence = NetworkEvidence::default();
+    for (job, found) in jobs.into_iter().zip(found) {
+        let Some(found) = found else { continue };
+        let frame = checked(&found, &job.reference, &mut stats);
+        evidence
+            .actors
+            .entry(job.actor)
+            .or_default()
+            .insert(job.frame, frame);
+    }
+    Ok((evidence, stats))
+}
+
+/// The network's result for each of `jobs` (None where the frame could not be had or the
+/// network failed, with why in `stats.skipped`): from `cache`, else run on every core and
+/// added to it.
+fn estimate_jobs(
+    jobs: &[Job],
+    frames: &mut dyn RgbaFrames,
+    settings: &NetworkSettings,
+    cache: &mut PoseCache,
+    stats: &mut NetworkStats,
+    progress: &mut dyn FnMut(u64, u64) -> bool,
+) -> Result<Vec<Option<PoseLandmarks>>, Cancelled> {
+    let mut found: Vec<Option<PoseLandmarks>> = vec![None; jobs.len()];
+    let mut pending: Vec<usize> = Vec::new();
+    for (i, job) in jobs.iter().enumerate() {
+        match cache.get(job.frame, &job.roi) {
+            Some(cached) => {
+                stats.crops_cached += 1;
+                found[i] = Some(cached.clone());
+            }
+            None => pending.push(i),
         }
     }
     let total = pending.len() as u64;
     if total == 0 {
-        return Ok((evidence, stats));
+        return Ok(found);
     }
     let workers = std::thread::available_parallelism()
         .map_or(1, |n| n.get())
@@ -155,7 +256,7 @@ pub fn run_network(
             Ok(estimator) => estimators.push(estimator),
             Err(error) => {
                 stats.skipped.push((0, error.to_string()));
-                return Ok((evidence, stats));
+                return Ok(found);
             }
         }
     }
@@ -205,7 +306,7 @@ pub fn run_network(
                 }
                 got
             };
-        for (index, job) in pending.iter().enumerate() {
+        for (index, job) in pending.iter().map(|&i| &jobs[i]).enumerate() {
             let image = match &decoded {
                 Some((frame, image)) if *frame == job.frame => Ok(Arc::clone(image)),
                 _ => frames.rgba_frame(job.frame),
@@ -245,23 +346,17 @@ pub fn run_network(
     if cancelled {
         return Err(Cancelled);
     }
-    for (job, result) in pending.into_iter().zip(results) {
+    for (i, result) in pending.into_iter().zip(results) {
         match result {
-            Some(Ok(found)) => {
+            Some(Ok(landmarks)) => {
                 stats.crops_run += 1;
-                let found = cache.insert(job.frame, found);
-                let frame = checked(&found, &job.reference, &mut stats);
-                evidence
-                    .actors
-                    .entry(job.actor)
-                    .or_default()
-                    .insert(job.frame, frame);
+                found[i] = Some(cache.insert(jobs[i].frame, landmarks));
             }
-            Some(Err(why)) => stats.skipped.push((job.frame, why)),
+            Some(Err(why)) => stats.skipped.push((jobs[i].frame, why)),
             None => {}
         }
     }
-    Ok((evidence, stats))
+    Ok(found)
 }
 
 /// The crops to run: for every actor of the solution, its key-frames and every `step`-th
@@ -291,6 +386,7 @@ fn jobs(project: &Project, solution: &Solution, step: u64) -> Vec<Job> {
                 frame,
                 roi,
                 reference,
+                clicked: clicked.iter().any(Option::is_some),
             });
         }
     }

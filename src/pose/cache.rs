@@ -158,8 +158,9 @@ pub struct PoseCache {
     changed: bool,
 }
 
-/// Results kept per frame: a frame looked at from far-apart regions keeps the latest few.
-const PER_FRAME: usize = 3;
+/// Results kept per frame: a frame looked at from far-apart regions keeps the latest few
+/// (the region it was first run on and the ones it was refined on).
+pub const PER_FRAME: usize = 3;
 
 impl PoseCache {
     /// An empty cache for `key`.
@@ -225,6 +226,11 @@ impl PoseCache {
             .iter()
             .rev()
             .find(|l| rois_match(&l.roi, roi))
+    }
+
+    /// How many results `frame` has (one per region it was looked at in, the latest kept).
+    pub fn result_count(&self, frame: u64) -> usize {
+        self.frames.get(&frame).map_or(0, Vec::len)
     }
 
     /// Any result for `frame`, the latest first.
