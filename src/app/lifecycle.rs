@@ -102,8 +102,10 @@ impl AnnotatorApp {
             DEFAULT_CACHE_BYTES,
             Box::new(move || ctx.request_repaint()),
         );
+        static OPENED: std::sync::atomic::AtomicU64 = std::sync::atomic::AtomicU64::new(0);
         self.video = Some(VideoState {
             view: view.to_owned(),
+            serial: OPENED.fetch_add(1, std::sync::atomic::Ordering::Relaxed),
             path: path.to_path_buf(),
             field_rate: options.field_rate,
             service,

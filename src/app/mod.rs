@@ -86,6 +86,10 @@ pub enum Tool {
 struct VideoState {
     /// The view whose video it is.
     view: String,
+    /// Which opening of a video this is (unique in the process): part of the key of the frame
+    /// texture ([`frame_texture_key`]), so that another view's frame, or the same video's
+    /// reopened at another frame numbering, is never taken for the one on screen.
+    serial: u64,
     path: PathBuf,
     /// Opened at field rate (the project's `video.field_rate` when it was opened).
     field_rate: bool,
@@ -97,6 +101,13 @@ struct VideoState {
     shown: Option<(u64, u32, Arc<RgbaFrame>)>,
     /// The frame and reduction last asked for.
     requested: Option<(u64, u32)>,
+}
+
+/// The key of a decoded frame's texture in the video view: the video's opening (`serial`),
+/// the frame and the factor it was reduced by. The renderer uploads a frame only when its
+/// key changes.
+fn frame_texture_key(serial: u64, frame: u64, reduction: u32) -> u64 {
+    (serial << 40) ^ (frame << 3) ^ u64::from(reduction & 7)
 }
 
 /// Interface timings, for the README's figures (`MOCAP_ANNOTATOR_STATS=file`).
@@ -716,6 +727,21 @@ mod tests {
         let clip = project.clip().unwrap();
         let solution = crate::motion::solve_project(&project, &clip).unwrap();
         (project, solution)
+    }
+
+    /// Frame 0 of one view's video and frame 0 of another's (or of the same video opened
+    /// again) are different textures: switching the view in front on a frame showed the
+    /// other view's picture under its overlay until the frame changed.
+    #[test]
+    fn a_frame_textures_key_tells_the_videos_apart() {
+        let keys: std::collections::BTreeSet<u64> = (0..3)
+            .flat_map(|serial| {
+                [0u64, 1, 15, 1 << 30].into_iter().flat_map(move |frame| {
+                    [1u32, 2, 4].map(|r| frame_texture_key(serial, frame, r))
+                })
+            })
+            .collect();
+        assert_eq!(keys.len(), 3 * 4 * 3);
     }
 
     /// The timeline's strip rates the network's frames too: a frame whose joints the network

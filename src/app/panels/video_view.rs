@@ -121,9 +121,13 @@ impl AnnotatorApp {
             .video
             .as_ref()
             .filter(|_| front_frame.is_some())
-            .and_then(|v| v.shown.as_ref())
-            // The texture's key: the frame and its reduction.
-            .map(|(f, reduction, image)| (f << 3 | u64::from(*reduction), Arc::clone(image)));
+            .and_then(|v| {
+                let (f, reduction, image) = v.shown.as_ref()?;
+                Some((
+                    frame_texture_key(v.serial, *f, *reduction),
+                    Arc::clone(image),
+                ))
+            });
         // The frames asked for from now on: no larger than the view shows them.
         let [scale_x, scale_y] = transform.scaled(ppp).scales();
         self.display_reduction = display_reduction(scale_x.max(scale_y));
