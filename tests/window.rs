@@ -808,17 +808,9 @@ fn the_window_runs_the_pose_network_and_turns_it_off() {
 /// project.
 #[test]
 fn the_window_opened_without_the_network_never_runs_it() {
-    use mocap_annotator::app::WindowOptions;
     use mocap_annotator::motion::JointOrigin;
     let (_dir, path) = demo_copy();
-    let file = path.clone();
-    let mut harness = Harness::builder()
-        .with_size([1400.0, 860.0])
-        .with_max_steps(60)
-        .wgpu()
-        .build_eframe(move |cc| {
-            AnnotatorApp::with_options(cc, Some(&file), WindowOptions { use_network: false })
-        });
+    let mut harness = window_harness::harness_without_network(&path);
     step_until(
         &mut harness,
         Duration::from_secs(240),

@@ -333,16 +333,9 @@ fn a_view_added_from_a_video_opens_it_in_front() {
 /// and fits every frame to both views' tracks.
 #[test]
 fn the_second_views_video_is_tracked_too() {
-    use mocap_annotator::app::WindowOptions;
     let dir = tempfile::tempdir().unwrap();
     let file = support::project_with_view(dir.path(), Some(&support::view_video()));
-    let mut harness = Harness::builder()
-        .with_size([1400.0, 860.0])
-        .with_max_steps(60)
-        .wgpu()
-        .build_eframe(move |cc| {
-            AnnotatorApp::with_options(cc, Some(&file), WindowOptions { use_network: false })
-        });
+    let mut harness = window_harness::harness_without_network(&file);
     let tracked_frames = |h: &Harness<'_, AnnotatorApp>| {
         h.state()
             .solution()

@@ -269,28 +269,12 @@ fn add_detected_joints(
     observations: &mut KeyframeObservations,
     traces: &mut [JointTrace; Joint::COUNT],
 ) {
-    let points: Vec<Point2<f64>> = joints.iter().flatten().map(|(p, _)| *p).collect();
-    let extent = extent_in_square_pixels(&points, observations.camera.pixel_aspect);
-    let sigma = (DETECTION_SIGMA_SHARE * extent).max(CLICK_SIGMA_PX);
-    for (i, joint) in joints.iter().enumerate() {
-        let Some((point, confidence)) = joint else {
-            continue;
-        };
-        if observations.joints[i].is_some() || *confidence < NETWORK_MIN_CONFIDENCE {
-            continue;
-        }
-        observations.joints[i] = Some(JointObservation {
-            point_in_image: *point,
-            sigma_px: sigma / confidence.sqrt(),
-            depth: None,
-        });
-        traces[i] = JointTrace {
-            origin: JointOrigin::Detected,
-            confidence: *confidence,
-            reprojection_px: None,
-            target_px: Some([point.x, point.y]),
-        };
-    }
+    let seen = SeenBy {
+        sigma_share: DETECTION_SIGMA_SHARE,
+        min_confidence: NETWORK_MIN_CONFIDENCE,
+        origin: JointOrigin::Detected,
+    };
+    add_seen_joints(joints, seen, observations, traces);
 }
 
 /// The 2D uncertainty of a joint tracked in the video at full confidence, as a share of the
@@ -304,14 +288,39 @@ fn add_tracked_joints(
     observations: &mut KeyframeObservations,
     traces: &mut [JointTrace; Joint::COUNT],
 ) {
+    let seen = SeenBy {
+        sigma_share: TRACK_SIGMA_SHARE,
+        min_confidence: f64::MIN_POSITIVE,
+        origin: JointOrigin::Tracked,
+    };
+    add_seen_joints(joints, seen, observations, traces);
+}
+
+/// How a program's joints are trusted: their uncertainty at full confidence as a share of the
+/// body's extent in the image, the least confidence used, and the origin they are given.
+#[derive(Debug, Clone, Copy)]
+struct SeenBy {
+    sigma_share: f64,
+    min_confidence: f64,
+    origin: JointOrigin,
+}
+
+/// A program's joints (position and confidence) for the joints `observations` does not have
+/// yet, each as uncertain as `seen` says over the square root of its confidence.
+fn add_seen_joints(
+    joints: &[Option<(Point2<f64>, f64)>; Joint::COUNT],
+    seen: SeenBy,
+    observations: &mut KeyframeObservations,
+    traces: &mut [JointTrace; Joint::COUNT],
+) {
     let points: Vec<Point2<f64>> = joints.iter().flatten().map(|(p, _)| *p).collect();
     let extent = extent_in_square_pixels(&points, observations.camera.pixel_aspect);
-    let sigma = (TRACK_SIGMA_SHARE * extent).max(CLICK_SIGMA_PX);
+    let sigma = (seen.sigma_share * extent).max(CLICK_SIGMA_PX);
     for (i, joint) in joints.iter().enumerate() {
         let Some((point, confidence)) = joint else {
             continue;
         };
-        if observations.joints[i].is_some() || *confidence <= 0.0 {
+        if observations.joints[i].is_some() || *confidence < seen.min_confidence {
             continue;
         }
         observations.joints[i] = Some(JointObservation {
@@ -320,7 +329,7 @@ fn add_tracked_joints(
             depth: None,
         });
         traces[i] = JointTrace {
-            origin: JointOrigin::Tracked,
+            origin: seen.origin,
             confidence: *confidence,
             reprojection_px: None,
             target_px: Some([point.x, point.y]),

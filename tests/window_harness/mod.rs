@@ -33,6 +33,22 @@ pub fn harness() -> Harness<'static, AnnotatorApp> {
         })
 }
 
+/// A 1400 × 860 window opening `file` with the pose network off (`--no-network`).
+pub fn harness_without_network(file: &std::path::Path) -> Harness<'static, AnnotatorApp> {
+    let file = file.to_path_buf();
+    Harness::builder()
+        .with_size([1400.0, 860.0])
+        .with_max_steps(60)
+        .wgpu()
+        .build_eframe(move |cc| {
+            AnnotatorApp::with_options(
+                cc,
+                Some(&file),
+                mocap_annotator::app::WindowOptions { use_network: false },
+            )
+        })
+}
+
 /// A mouse click at `at` (press and release, a frame each).
 pub fn click(harness: &mut Harness<'_, AnnotatorApp>, at: Pos2) {
     harness.hover_at(at);
