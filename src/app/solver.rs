@@ -319,6 +319,68 @@ impl<T> KeptOpen<T> {
     }
 }
 
+/// The other views' videos, kept open from one request to the next (by view id), and their
+/// spans' tracks.
+#[derive(Default)]
+struct OtherViews {
+    sources: BTreeMap<String, KeptOpen<GrayReadAhead>>,
+    caches: ViewTrackCaches,
+}
+
+impl OtherViews {
+    /// Tracks the other views of `request` in their videos and fits again with every view's
+    /// tracks ([`track_views`]); a view whose video cannot be opened is left out, as the
+    /// first view's is. Err: cancelled.
+    fn track(
+        &mut self,
+        request: &Request,
+        solution: &mut Solution,
+        progress: &mut dyn FnMut(u64, u64) -> bool,
+    ) -> Result<(), SolveError> {
+        if solution.views.is_empty() || request.view_videos.is_empty() {
+            return Ok(());
+        }
+        let wanted: BTreeMap<&String, &PathBuf> =
+            request.view_videos.iter().map(|(v, p)| (v, p)).collect();
+        self.sources.retain(|view, _| wanted.contains_key(view));
+        for view in wanted.keys() {
+            self.sources.entry((*view).clone()).or_default();
+        }
+        let mut videos = Vec::new();
+        for (view, source) in self.sources.iter_mut() {
+            let (Some(path), Some(solved)) = (
+                wanted.get(view),
+                solution.views.iter().find(|v| &v.id == view),
+            ) else {
+                continue;
+            };
+            // A folder of images at the view's own rate.
+            let options = source_options(&request.project, solved.clip.fps);
+            let (frames, reopened) =
+                source.get(path, options, |p, o| GrayReadAhead::open(p, o).ok());
+            if reopened {
+                self.caches.forget(view);
+            }
+            if let Some(frames) = frames {
+                videos.push(ViewVideo {
+                    view: view.clone(),
+                    frames,
+                });
+            }
+        }
+        track_views(
+            &request.project,
+            &request.clip,
+            solution,
+            &mut videos,
+            &InbetweenSettings::default(),
+            &mut self.caches,
+            progress,
+        )
+        .map(|_| ())
+    }
+}
+
 /// The newest of `first` and the messages already waiting behind it (None: the sender is
 /// gone).
 pub(super) fn newest<T>(receiver: &Receiver<T>, mut first: T) -> Option<T> {
@@ -404,9 +466,8 @@ fn run(
     let mut source: KeptOpen<GrayReadAhead> = KeptOpen::default();
     // The 2D tracks of the spans tracked so far in that video.
     let mut cache = TrackCache::default();
-    // The same for the other views' videos, by view id.
-    let mut view_sources: BTreeMap<String, KeptOpen<GrayReadAhead>> = BTreeMap::new();
-    let mut view_caches = ViewTrackCaches::default();
+    // The same for the other views' videos.
+    let mut other_views = OtherViews::default();
     while let Ok(first) = requests.recv() {
         // Only the newest request matters.
         let Some(request) = newest(&requests, first) else {
@@ -484,49 +545,8 @@ fn run(
             &mut cache,
             &mut progress,
         );
-        let tracked = tracked.and_then(|_| {
-            if solution.views.is_empty() || request.view_videos.is_empty() {
-                return Ok(());
-            }
-            for (view, _) in &request.view_videos {
-                view_sources.entry(view.clone()).or_default();
-            }
-            let wanted_views: BTreeMap<&String, &PathBuf> =
-                request.view_videos.iter().map(|(v, p)| (v, p)).collect();
-            view_sources.retain(|view, _| wanted_views.contains_key(view));
-            let mut videos = Vec::new();
-            for (view, source) in view_sources.iter_mut() {
-                let (Some(path), Some(solved)) = (
-                    wanted_views.get(view),
-                    solution.views.iter().find(|v| &v.id == view),
-                ) else {
-                    continue;
-                };
-                // A folder of images at the view's own rate.
-                let options = source_options(&request.project, solved.clip.fps);
-                let (frames, reopened) =
-                    source.get(path, options, |p, o| GrayReadAhead::open(p, o).ok());
-                if reopened {
-                    view_caches.forget(view);
-                }
-                if let Some(frames) = frames {
-                    videos.push(ViewVideo {
-                        view: view.clone(),
-                        frames,
-                    });
-                }
-            }
-            track_views(
-                &request.project,
-                &request.clip,
-                &mut solution,
-                &mut videos,
-                &InbetweenSettings::default(),
-                &mut view_caches,
-                &mut progress,
-            )
-            .map(|_| ())
-        });
+        let tracked =
+            tracked.and_then(|_| other_views.track(&request, &mut solution, &mut progress));
         tracking.store(NOT_TRACKING, Ordering::SeqCst);
         // Cancelled: a newer request is waiting, and this answer would be dropped.
         if tracked.is_err() {

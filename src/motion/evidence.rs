@@ -169,7 +169,7 @@ pub fn actor_evidence_of_view(
         let mut observations = KeyframeObservations::clicked(keyframe.frame, camera.camera, joints);
         observations.placed = placed;
         if let Some(joints) = detected.get(&keyframe.frame) {
-            add_detected_joints(joints, &mut observations, &mut traces);
+            add_seen_joints(joints, SeenBy::DETECTIONS, &mut observations, &mut traces);
         }
         if let Some(network) = network_frame(keyframe.frame) {
             observations.prior = Some(network.direction_prior(&camera.camera));
@@ -201,14 +201,14 @@ pub fn actor_evidence_of_view(
         observations.evidence = Evidence::Detections;
         let mut traces = [JointTrace::ESTIMATED; Joint::COUNT];
         if let Some(joints) = detected.get(&frame) {
-            add_detected_joints(joints, &mut observations, &mut traces);
+            add_seen_joints(joints, SeenBy::DETECTIONS, &mut observations, &mut traces);
         }
         if let Some(network) = network_frame(frame) {
             observations.prior = Some(network.direction_prior(&camera.camera));
             add_network_joints(&network, &mut observations, &mut traces);
         }
         if let Some(joints) = tracked.and_then(|t| t.get(&frame)) {
-            add_tracked_joints(joints, &mut observations, &mut traces);
+            add_seen_joints(joints, SeenBy::TRACKS, &mut observations, &mut traces);
         }
         out.push(FrameEvidence {
             observations,
@@ -263,38 +263,9 @@ fn imported_detections(
     frames
 }
 
-/// Imported detections for the joints `observations` does not have yet (a click wins).
-fn add_detected_joints(
-    joints: &DetectedJoints,
-    observations: &mut KeyframeObservations,
-    traces: &mut [JointTrace; Joint::COUNT],
-) {
-    let seen = SeenBy {
-        sigma_share: DETECTION_SIGMA_SHARE,
-        min_confidence: NETWORK_MIN_CONFIDENCE,
-        origin: JointOrigin::Detected,
-    };
-    add_seen_joints(joints, seen, observations, traces);
-}
-
 /// The 2D uncertainty of a joint tracked in the video at full confidence, as a share of the
 /// tracked body's extent in the image (as an imported detection's).
 pub const TRACK_SIGMA_SHARE: f64 = 0.01;
-
-/// The joints tracked in the video for the joints `observations` does not have yet (a click,
-/// a detection and the network's joint win).
-fn add_tracked_joints(
-    joints: &TrackedFrame,
-    observations: &mut KeyframeObservations,
-    traces: &mut [JointTrace; Joint::COUNT],
-) {
-    let seen = SeenBy {
-        sigma_share: TRACK_SIGMA_SHARE,
-        min_confidence: f64::MIN_POSITIVE,
-        origin: JointOrigin::Tracked,
-    };
-    add_seen_joints(joints, seen, observations, traces);
-}
 
 /// How a program's joints are trusted: their uncertainty at full confidence as a share of the
 /// body's extent in the image, the least confidence used, and the origin they are given.
@@ -303,6 +274,21 @@ struct SeenBy {
     sigma_share: f64,
     min_confidence: f64,
     origin: JointOrigin,
+}
+
+impl SeenBy {
+    /// Imported detections (a click wins).
+    const DETECTIONS: SeenBy = SeenBy {
+        sigma_share: DETECTION_SIGMA_SHARE,
+        min_confidence: NETWORK_MIN_CONFIDENCE,
+        origin: JointOrigin::Detected,
+    };
+    /// Joints tracked in the video (a click, a detection and the network's joint win).
+    const TRACKS: SeenBy = SeenBy {
+        sigma_share: TRACK_SIGMA_SHARE,
+        min_confidence: f64::MIN_POSITIVE,
+        origin: JointOrigin::Tracked,
+    };
 }
 
 /// A program's joints (position and confidence) for the joints `observations` does not have

@@ -142,17 +142,14 @@ pub fn run_network(
 ) -> Result<(NetworkEvidence, NetworkStats), Cancelled> {
     let mut stats = NetworkStats::default();
     let mut jobs = jobs(project, solution, settings.step.max(1));
+    // Each pass takes an equal share of the progress.
     let passes = REFINEMENTS as u64 + 1;
-    let pass_progress = |pass: u64| {
-        move |done: u64, total: u64| (pass * total.max(1) + done, passes * total.max(1))
-    };
-    let mut found = {
-        let to_overall = pass_progress(0);
-        estimate_jobs(&jobs, frames, settings, cache, &mut stats, &mut |d, t| {
-            let (d, t) = to_overall(d, t);
-            progress(d, t)
-        })?
-    };
+    let overall =
+        |pass: u64, done: u64, total: u64| (pass * total.max(1) + done, passes * total.max(1));
+    let mut found = estimate_jobs(&jobs, frames, settings, cache, &mut stats, &mut |d, t| {
+        let (d, t) = overall(0, d, t);
+        progress(d, t)
+    })?;
     for pass in 1..passes {
         let again: Vec<(usize, Job)> = jobs
             .iter()
@@ -185,7 +182,6 @@ pub fn run_network(
             break;
         }
         let (indices, refined_jobs): (Vec<usize>, Vec<Job>) = again.into_iter().unzip();
-        let to_overall = pass_progress(pass);
         let mut refined_stats = NetworkStats::default();
         let refined = estimate_jobs(
             &refined_jobs,
@@ -194,7 +190,7 @@ pub fn run_network(
             cache,
             &mut refined_stats,
             &mut |d, t| {
-                let (d, t) = to_overall(d, t);
+                let (d, t) = overall(pass, d, t);
                 progress(d, t)
             },
         )?;

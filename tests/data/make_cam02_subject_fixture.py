@@ -29,6 +29,10 @@ def main():
     shared = os.environ.get("MOCAP_SHARED_DATA", os.path.join(ROOT, "..", "shared", "data"))
     data = sys.argv[1] if len(sys.argv) > 1 else os.path.join(shared, "pose2sim_demo")
     folder = os.path.join(data, "balancing", "pose2d", "cam02_json")
+    if not os.path.isdir(folder):
+        raise SystemExit(f"{folder}: not found; this script rebuilds the fixture from the "
+                         "shared Pose2Sim data (give its pose2sim_demo folder, or set "
+                         "MOCAP_SHARED_DATA); the tests read the committed fixture only")
     with open(os.path.join(HERE, "pose2sim_plate.json"), encoding="utf-8") as f:
         camera = {c["name"]: c for c in json.load(f)["cameras"]}["cam02"]
     scale = VIDEO_WIDTH / CALIBRATION_WIDTH
